@@ -1,0 +1,148 @@
+/* bench_uniform.c: what the harness costs. ns per sample of the `uniform`
+ * estimator on poly:k=2 and genz-gaussian:d=4, through the whole harness
+ * (mc_run_replicates: seeding, batches, indirect calls, thread timing), beside
+ * (a) a hand-written loop with the same generator and the integrand inlined,
+ * which computes the same estimate, and (b) GSL's gsl_monte_plain_integrate on
+ * the same integrand. Prints both ratios; targets: harness / inline <= 1.25,
+ * GSL / harness >= 5. One thread, the best of several repetitions. */
+#include <math.h>
+#include <stdio.h>
+#include <time.h>
+
+#include <gsl/gsl_monte_plain.h>
+#include <gsl/gsl_rng.h>
+
+#include "bench/driver.h"
+#include "core/rng.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+enum { N = 1 << 20, M = 8, REPEAT = 5 };
+
+static volatile double sink;
+
+static double inline_poly(mc_rng *r, size_t n)
+{
+    double sum = 0;
+    for (size_t i = 0; i < n; i++) {
+        double x = mc_rng_double(r);
+        sum += x * x;
+    }
+    return sum / (double)n;
+}
+
+static const double gauss_a[4] = {5, 5, 5, 5}, gauss_u[4] = {0.5, 0.5, 0.5, 0.5};
+
+static double inline_gauss(mc_rng *r, size_t n)
+{
+    double sum = 0;
+    for (size_t i = 0; i < n; i++) {
+        double e = 0;
+        for (int k = 0; k < 4; k++) {
+            double d = mc_rng_double(r) - gauss_u[k];
+            e += gauss_a[k] * gauss_a[k] * d * d;
+        }
+        sum += exp(-e);
+    }
+    return sum / (double)n;
+}
+
+static double gsl_poly(double *x, size_t dim, void *p) { return x[0] * x[0]; }
+
+static double gsl_gauss(double *x, size_t dim, void *p)
+{
+    double e = 0;
+    for (size_t k = 0; k < 4; k++) {
+        double d = x[k] - gauss_u[k];
+        e += gauss_a[k] * gauss_a[k] * d * d;
+    }
+    return exp(-e);
+}
+
+typedef double (*inline_fn)(mc_rng *, size_t);
+
+static double best_inline(inline_fn fn)
+{
+    double best = INFINITY;
+    for (int rep = 0; rep < REPEAT; rep++) {
+        mc_rng r;
+        mc_rng_seed(&r, (uint64_t)rep);
+        double t0 = now();
+        for (int j = 0; j < M; j++)
+            sink = fn(&r, N);
+        best = fmin(best, (now() - t0) / ((double)N * M));
+    }
+    return best * 1e9;
+}
+
+static double best_harness(const char *spec)
+{
+    mc_integrand *ig;
+    mc_estimator *est;
+    mc_plan *plan;
+    mc_error err;
+    char why[256];
+    if (mc_integrand_create(spec, &ig, &err) || mc_estimator_create("uniform", &est, &err)) {
+        fprintf(stderr, "%s\n", err.msg);
+        return NAN;
+    }
+    mc_estimator_bind(est, ig, &plan, why, sizeof why);
+    double best = INFINITY;
+    double out[M];
+    for (int rep = 0; rep < REPEAT; rep++) {
+        mc_cell_options opt = {.n = N, .replicates = M, .seed = (uint64_t)rep, .threads = 1};
+        double t0 = now();
+        mc_run_replicates(ig, est, plan, &opt, out, NULL, NULL, &err);
+        best = fmin(best, (now() - t0) / ((double)N * M));
+        sink = out[0];
+    }
+    mc_estimator_free_plan(plan);
+    mc_estimator_free(est);
+    mc_integrand_free(ig);
+    return best * 1e9;
+}
+
+static double best_gsl(double (*f)(double *, size_t, void *), size_t dim)
+{
+    gsl_monte_function fn = {f, dim, NULL};
+    double lo[4] = {0, 0, 0, 0}, hi[4] = {1, 1, 1, 1};
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_default);
+    gsl_monte_plain_state *s = gsl_monte_plain_alloc(dim);
+    double best = INFINITY;
+    for (int rep = 0; rep < REPEAT; rep++) {
+        double t0 = now(), result, error;
+        for (int j = 0; j < M; j++)
+            gsl_monte_plain_integrate(&fn, lo, hi, dim, N / 4, r, s, &result, &error);
+        best = fmin(best, (now() - t0) / ((double)N / 4 * M));
+        sink = result;
+    }
+    gsl_monte_plain_free(s);
+    gsl_rng_free(r);
+    return best * 1e9;
+}
+
+int main(void)
+{
+    struct {
+        const char *spec;
+        inline_fn fn;
+        double (*gsl_f)(double *, size_t, void *);
+        size_t dim;
+    } cases[] = {{"poly:k=2", inline_poly, gsl_poly, 1},
+                 {"genz-gaussian:d=4,a=5,u=0.5", inline_gauss, gsl_gauss, 4}};
+    printf("%-30s %10s %10s %10s %14s %12s\n", "integrand", "harness", "inline", "gsl_plain",
+           "harness/inline", "gsl/harness");
+    for (size_t c = 0; c < 2; c++) {
+        double h = best_harness(cases[c].spec);
+        double i = best_inline(cases[c].fn);
+        double g = best_gsl(cases[c].gsl_f, cases[c].dim);
+        printf("%-30s %8.2fns %8.2fns %8.2fns %14.3f %12.2f\n", cases[c].spec, h, i, g, h / i,
+               g / h);
+    }
+    return 0;
+}

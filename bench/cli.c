@@ -1,0 +1,69 @@
+/* cli.c: parsing of numbers and n lists on the command line (cli.h). */
+#include "bench/cli.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+bool mc_cli_parse_u64(const char *s, uint64_t *out)
+{
+    if (!s || *s < '0' || *s > '9')
+        return false;
+    char *end;
+    errno = 0;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (*end || errno)
+        return false;
+    *out = v;
+    return true;
+}
+
+enum { MAX_N = 1u << 30 };
+
+mc_status mc_cli_parse_n_list(const char *s, uint64_t **ns, size_t *count, mc_error *err)
+{
+    *ns = NULL;
+    *count = 0;
+    const char *dots = strstr(s, "..");
+    if (dots) {
+        char first[32];
+        size_t len = (size_t)(dots - s);
+        uint64_t a, b;
+        if (len >= sizeof first)
+            return mc_error_set(err, MC_EUSAGE, "'%s' is not a range A..B", s);
+        memcpy(first, s, len);
+        first[len] = '\0';
+        if (!mc_cli_parse_u64(first, &a) || !mc_cli_parse_u64(dots + 2, &b))
+            return mc_error_set(err, MC_EUSAGE, "'%s' is not a range A..B of whole numbers", s);
+        if (a < 1 || b < a || b > MAX_N)
+            return mc_error_set(err, MC_EUSAGE,
+                                "range '%s' needs 1 <= A <= B <= %u (n is the samples per estimate)",
+                                s, MAX_N);
+        for (uint64_t n = a; n <= b; n *= 2) {
+            *ns = realloc(*ns, (*count + 1) * sizeof **ns);
+            (*ns)[(*count)++] = n;
+        }
+        return MC_OK;
+    }
+    char *copy = strdup(s);
+    mc_status status = MC_OK;
+    for (char *tok = strtok(copy, ","); tok && !status; tok = strtok(NULL, ",")) {
+        uint64_t n;
+        if (!mc_cli_parse_u64(tok, &n) || n < 1 || n > MAX_N)
+            status = mc_error_set(err, MC_EUSAGE, "n must be a whole number from 1 to %u, not '%s'",
+                                  MAX_N, tok);
+        else {
+            *ns = realloc(*ns, (*count + 1) * sizeof **ns);
+            (*ns)[(*count)++] = n;
+        }
+    }
+    if (!status && *count == 0)
+        status = mc_error_set(err, MC_EUSAGE, "empty n list '%s'", s);
+    free(copy);
+    if (status) {
+        free(*ns);
+        *ns = NULL;
+        *count = 0;
+    }
+    return status;
+}

@@ -1,0 +1,162 @@
+/* cmd_list.c: `mcvar list [estimators|integrands|scenes|warps]`: what exists,
+ * its parameters, and which estimator applies to which integrand (and why not). */
+#include "bench/commands.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "estimators/estimators.h"
+#include "integrands/integrand.h"
+#include "integrands/pixel/scene.h"
+
+static void list_params(FILE *out, const mc_param *params)
+{
+    for (const mc_param *p = params; p && p->key; p++)
+        fprintf(out, "    %-11s %-8s default %-12s %s\n", p->key, p->type, p->def, p->help);
+}
+
+static void list_estimators(FILE *out)
+{
+    fprintf(out, "estimators:\n");
+    for (const mc_estimator_type *const *t = mc_estimator_types; *t; t++) {
+        fprintf(out, "  %-12s %s\n", (*t)->name, (*t)->summary);
+        list_params(out, (*t)->params);
+    }
+}
+
+/* Each family built with its defaults, or NULL (with the reason printed). */
+static mc_integrand **build_defaults(FILE *out, size_t *count)
+{
+    size_t n = 0;
+    while (mc_integrand_types[n])
+        n++;
+    mc_integrand **igs = calloc(n, sizeof *igs);
+    for (size_t i = 0; i < n; i++) {
+        mc_error err;
+        if (mc_integrand_create(mc_integrand_types[i]->name, &igs[i], &err))
+            fprintf(out, "  (%s cannot be built with its defaults: %s)\n",
+                    mc_integrand_types[i]->name, err.msg);
+    }
+    *count = n;
+    return igs;
+}
+
+static void applicable_list(FILE *out, const mc_integrand *ig)
+{
+    fprintf(out, "    estimators:");
+    for (const mc_estimator_type *const *t = mc_estimator_types; *t; t++) {
+        mc_estimator *est;
+        mc_error err;
+        if (mc_estimator_create((*t)->name, &est, &err))
+            continue;
+        mc_plan *plan = NULL;
+        char why[256];
+        if (!mc_estimator_bind(est, ig, &plan, why, sizeof why) && plan)
+            fprintf(out, " %s", (*t)->name);
+        mc_estimator_free_plan(plan);
+        mc_estimator_free(est);
+    }
+    fprintf(out, "\n");
+}
+
+static void list_integrands(FILE *out)
+{
+    fprintf(out, "integrands:\n");
+    size_t n;
+    mc_integrand **igs = build_defaults(out, &n);
+    for (size_t i = 0; i < n; i++) {
+        const mc_integrand_type *t = mc_integrand_types[i];
+        fprintf(out, "  %-20s %s\n", t->name, t->summary);
+        list_params(out, t->params);
+        if (!igs[i])
+            continue;
+        fprintf(out, "    default: %s\n    dim %d (outer %d), domain %s, techniques:",
+                igs[i]->canonical, mc_integrand_dim(igs[i]), igs[i]->d_outer, igs[i]->domain);
+        for (int k = 0; k < igs[i]->n_techniques; k++)
+            fprintf(out, " %s", igs[i]->techniques[k].name);
+        fprintf(out, "\n");
+        applicable_list(out, igs[i]);
+    }
+    for (size_t i = 0; i < n; i++)
+        mc_integrand_free(igs[i]);
+    free(igs);
+}
+
+/* The estimator-by-integrand matrix: `yes`, or `-` with the reason below it. */
+static void list_matrix(FILE *out)
+{
+    size_t n;
+    mc_integrand **igs = build_defaults(out, &n);
+    fprintf(out, "applicability (each family with its defaults):\n  %-20s", "");
+    for (const mc_estimator_type *const *t = mc_estimator_types; *t; t++)
+        fprintf(out, " %-11s", (*t)->name);
+    fprintf(out, "\n");
+    mc_strbuf reasons = {0};
+    for (size_t i = 0; i < n; i++) {
+        if (!igs[i])
+            continue;
+        fprintf(out, "  %-20s", mc_integrand_types[i]->name);
+        for (const mc_estimator_type *const *t = mc_estimator_types; *t; t++) {
+            mc_estimator *est;
+            mc_error err;
+            if (mc_estimator_create((*t)->name, &est, &err))
+                continue;
+            mc_plan *plan = NULL;
+            char why[256];
+            mc_status s = mc_estimator_bind(est, igs[i], &plan, why, sizeof why);
+            fprintf(out, " %-11s", plan ? "yes" : "-");
+            if (!plan)
+                mc_strbuf_printf(&reasons, "  %s on %s: %s%s\n", (*t)->name,
+                                 mc_integrand_types[i]->name, s ? "error: " : "", why);
+            mc_estimator_free_plan(plan);
+            mc_estimator_free(est);
+        }
+        fprintf(out, "\n");
+    }
+    if (reasons.len)
+        fprintf(out, "not applicable:\n%s", reasons.data);
+    mc_strbuf_free(&reasons);
+    for (size_t i = 0; i < n; i++)
+        mc_integrand_free(igs[i]);
+    free(igs);
+}
+
+static void list_scenes(FILE *out)
+{
+    fprintf(out, "scenes (built in; any pbrt-v4 file path works too):\n");
+    for (const char *const *s = mc_builtin_scenes; *s; s++)
+        fprintf(out, "  %s\n", *s);
+}
+
+int mc_cmd_list(int argc, char **argv)
+{
+    const char *what = argc > 1 ? argv[1] : "all";
+    if (argc > 2) {
+        fprintf(stderr, "mcvar list: one topic at most (estimators, integrands, scenes, warps)\n");
+        return 2;
+    }
+    if (!strcmp(what, "estimators"))
+        list_estimators(stdout);
+    else if (!strcmp(what, "integrands"))
+        list_integrands(stdout);
+    else if (!strcmp(what, "scenes"))
+        list_scenes(stdout);
+    else if (!strcmp(what, "warps"))
+        mc_list_warps(stdout);
+    else if (!strcmp(what, "all")) {
+        list_estimators(stdout);
+        printf("\n");
+        list_integrands(stdout);
+        printf("\n");
+        list_matrix(stdout);
+        printf("\n");
+        list_scenes(stdout);
+        printf("\n");
+        mc_list_warps(stdout);
+    } else {
+        fprintf(stderr, "mcvar list: unknown topic '%s' (estimators, integrands, scenes, warps)\n",
+                what);
+        return 2;
+    }
+    return 0;
+}

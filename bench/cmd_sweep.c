@@ -1,0 +1,491 @@
+/* cmd_sweep.c: `mcvar sweep`: run every (integrand, estimator, n) cell and write
+ * DIR/sweep.csv (reports/csv.c) and DIR/report.md with DIR/plots/.
+ *
+ * Losing nothing: each finished cell is appended to DIR/sweep.journal (a CSV
+ * with the sweep.csv header) and flushed, and the arguments are kept in
+ * DIR/sweep.args. After SIGINT or SIGKILL at any moment, `mcvar sweep --resume
+ * DIR` rereads both, drops a partial last line, runs only the missing cells
+ * and writes the same sweep.csv an uninterrupted run writes (timing columns
+ * aside: cells are independent and seeded by their canonical key). On success
+ * the journal and args are removed. */
+#include "bench/commands.h"
+
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "bench/driver.h"
+#include "bench/cli.h"
+#include "estimators/estimators.h"
+#include "reports/csv.h"
+#include "reports/report_md.h"
+
+typedef struct sweep_args {
+    const char **integrands;
+    size_t n_integrands;
+    const char **estimators;
+    size_t n_estimators;
+    uint64_t *ns;
+    size_t n_ns;
+    uint64_t replicates;
+    uint64_t seed;
+    int threads;
+    const char *dir;
+    bool quick;
+    bool explicit_pairs; /* -i or -e given: report each pair that does not apply */
+} sweep_args;
+
+static void sweep_args_free(sweep_args *a)
+{
+    free(a->integrands);
+    free(a->estimators);
+    free(a->ns);
+}
+
+static int usage_error(const char *fmt, const char *what)
+{
+    fprintf(stderr, "mcvar sweep: ");
+    fprintf(stderr, fmt, what);
+    fprintf(stderr, "\n(usage: mcvar sweep [-i SPEC]... [-e SPEC]... [-n LIST|A..B] [-m M] "
+                    "[-s SEED] [-t THREADS] [-o DIR] [--quick] | --resume DIR)\n");
+    return MC_EUSAGE;
+}
+
+/* Parse argv (after "sweep") into a; resume_dir gets --resume's folder. */
+static int parse_sweep_args(int argc, char **argv, sweep_args *a, const char **resume_dir)
+{
+    memset(a, 0, sizeof *a);
+    a->replicates = 64;
+    a->seed = 1;
+    a->dir = "mcvar-out";
+#ifdef _OPENMP
+    a->threads = omp_get_num_procs();
+#else
+    a->threads = 1;
+#endif
+    const char *n_text = NULL;
+    bool m_given = false;
+    for (int i = 1; i < argc; i++) {
+        const char *arg = argv[i];
+        bool has_value = i + 1 < argc;
+        if (!strcmp(arg, "--quick")) {
+            a->quick = true;
+            continue;
+        }
+        if (!strcmp(arg, "-h") || !strcmp(arg, "--help"))
+            return usage_error("%s", "help");
+        if (strcmp(arg, "-i") && strcmp(arg, "-e") && strcmp(arg, "-n") && strcmp(arg, "-m") &&
+            strcmp(arg, "-s") && strcmp(arg, "-t") && strcmp(arg, "-o") && strcmp(arg, "--resume"))
+            return usage_error("unknown option '%s'", arg);
+        if (!has_value)
+            return usage_error("option '%s' needs a value", arg);
+        const char *value = argv[++i];
+        uint64_t v;
+        if (!strcmp(arg, "-i")) {
+            a->integrands = realloc(a->integrands, (a->n_integrands + 1) * sizeof(char *));
+            a->integrands[a->n_integrands++] = value;
+        } else if (!strcmp(arg, "-e")) {
+            a->estimators = realloc(a->estimators, (a->n_estimators + 1) * sizeof(char *));
+            a->estimators[a->n_estimators++] = value;
+        } else if (!strcmp(arg, "-n")) {
+            n_text = value;
+        } else if (!strcmp(arg, "-m")) {
+            if (!mc_cli_parse_u64(value, &v) || v < 2 || v > 100000000)
+                return usage_error("-m needs a whole number of replicates from 2 to 1e8, not '%s'", value);
+            a->replicates = v;
+            m_given = true;
+        } else if (!strcmp(arg, "-s")) {
+            if (!mc_cli_parse_u64(value, &v))
+                return usage_error("-s needs a whole number seed, not '%s'", value);
+            a->seed = v;
+        } else if (!strcmp(arg, "-t")) {
+            if (!mc_cli_parse_u64(value, &v) || v < 1 || v > 1024)
+                return usage_error("-t needs a thread count from 1 to 1024, not '%s'", value);
+            a->threads = (int)v;
+        } else if (!strcmp(arg, "-o")) {
+            a->dir = value;
+        } else {
+            *resume_dir = value;
+        }
+    }
+    a->explicit_pairs = a->n_integrands || a->n_estimators;
+    if (!a->n_integrands) {
+        const char *const *suite = a->quick ? mc_suite_quick : mc_suite_default;
+        for (; *suite; suite++) {
+            a->integrands = realloc(a->integrands, (a->n_integrands + 1) * sizeof(char *));
+            a->integrands[a->n_integrands++] = *suite;
+        }
+    }
+    if (!a->n_estimators)
+        for (const char *const *e = mc_estimators_default; *e; e++) {
+            a->estimators = realloc(a->estimators, (a->n_estimators + 1) * sizeof(char *));
+            a->estimators[a->n_estimators++] = *e;
+        }
+    if (!n_text)
+        n_text = a->quick ? "64,256,1024" : "16..16384";
+    if (a->quick && !m_given)
+        a->replicates = 64;
+    mc_error err;
+    if (mc_cli_parse_n_list(n_text, &a->ns, &a->n_ns, &err)) {
+        fprintf(stderr, "mcvar sweep: -n: %s\n", err.msg);
+        return MC_EUSAGE;
+    }
+    return MC_OK;
+}
+
+/* One cell to run: indices into the built integrands and plans. */
+typedef struct sweep_cell {
+    size_t integrand, pair;
+    uint64_t n;
+} sweep_cell;
+
+typedef struct sweep_pair {
+    size_t integrand, estimator;
+    mc_plan *plan;
+} sweep_pair;
+
+static volatile sig_atomic_t interrupted_dir_set;
+static char interrupted_message[4096];
+
+static void on_interrupt(int sig)
+{
+    if (interrupted_dir_set) {
+        ssize_t ignored = write(2, interrupted_message, strlen(interrupted_message));
+        (void)ignored;
+    }
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+static char *path_join(const char *dir, const char *name)
+{
+    size_t len = strlen(dir) + strlen(name) + 2;
+    char *p = malloc(len);
+    snprintf(p, len, "%s/%s", dir, name);
+    return p;
+}
+
+/* The journal's rows, or none; a partial last line (a kill mid-write) is
+ * dropped. */
+static mc_status read_journal(const char *path, mc_row **rows, size_t *count, mc_error *err)
+{
+    *rows = NULL;
+    *count = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return MC_OK;
+    mc_strbuf sb = {0};
+    char buf[65536];
+    size_t got;
+    while ((got = fread(buf, 1, sizeof buf, f)) > 0)
+        mc_strbuf_printf(&sb, "%.*s", (int)got, buf);
+    fclose(f);
+    char *text = mc_strbuf_take(&sb);
+    char *last_newline = strrchr(text, '\n');
+    size_t len = last_newline ? (size_t)(last_newline - text) + 1 : 0;
+    text[len] = '\0';
+    mc_status s = len ? mc_csv_parse(path, text, len, rows, count, err) : MC_OK;
+    free(text);
+    return s;
+}
+
+/* sweep.args: one argument a line, as given (so --resume reruns the same sweep). */
+static mc_status write_args(const char *path, int argc, char **argv, mc_error *err)
+{
+    mc_strbuf sb = {0};
+    mc_strbuf_printf(&sb, "mcvar-sweep-args 1\n");
+    for (int i = 1; i < argc; i++)
+        mc_strbuf_printf(&sb, "%s\n", argv[i]);
+    mc_status s = mc_write_file_atomic(path, sb.data, sb.len, err);
+    mc_strbuf_free(&sb);
+    return s;
+}
+
+static mc_status read_args(const char *path, int *argc, char ***argv, char **storage,
+                           mc_error *err)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return mc_error_set(err, MC_EUSAGE, "%s: no sweep to resume here (%s)", path,
+                            strerror(errno));
+    mc_strbuf sb = {0};
+    char buf[4096];
+    size_t got;
+    while ((got = fread(buf, 1, sizeof buf, f)) > 0)
+        mc_strbuf_printf(&sb, "%.*s", (int)got, buf);
+    fclose(f);
+    char *text = mc_strbuf_take(&sb);
+    const char magic[] = "mcvar-sweep-args 1\n";
+    if (strncmp(text, magic, sizeof magic - 1)) {
+        free(text);
+        return mc_error_set(err, MC_EUSAGE, "%s:1:1: not a sweep.args file", path);
+    }
+    int n = 1;
+    char **v = malloc(sizeof(char *));
+    v[0] = "sweep";
+    for (char *line = text + sizeof magic - 1; *line;) {
+        char *end = strchr(line, '\n');
+        if (!end)
+            break;
+        *end = '\0';
+        v = realloc(v, (size_t)(n + 1) * sizeof(char *));
+        v[n++] = line;
+        line = end + 1;
+    }
+    *argc = n;
+    *argv = v;
+    *storage = text;
+    return MC_OK;
+}
+
+static bool same_cell(const mc_row *r, const char *integrand, const char *estimator, uint64_t n,
+                      const sweep_args *a)
+{
+    return r->n == n && r->replicates == a->replicates && r->seed == a->seed &&
+           !strcmp(r->integrand, integrand) && !strcmp(r->estimator, estimator);
+}
+
+static mc_status ensure_dir(const char *dir, mc_error *err)
+{
+    char *path = strdup(dir);
+    for (char *p = path + 1; *p; p++) {
+        if (*p != '/')
+            continue;
+        *p = '\0';
+        mkdir(path, 0777);
+        *p = '/';
+    }
+    int rc = mkdir(path, 0777);
+    mc_status s = MC_OK;
+    if (rc && errno != EEXIST)
+        s = mc_error_set(err, MC_EIO, "%s: cannot create the output folder: %s", dir,
+                         strerror(errno));
+    else if (access(path, W_OK))
+        s = mc_error_set(err, MC_EIO, "%s: the output folder is not writable: %s", dir,
+                         strerror(errno));
+    free(path);
+    return s;
+}
+
+static char *join_command_line(int argc, char **argv)
+{
+    mc_strbuf sb = {0};
+    mc_strbuf_printf(&sb, "mcvar");
+    for (int i = 0; i < argc; i++)
+        mc_strbuf_printf(&sb, " %s", argv[i]);
+    return mc_strbuf_take(&sb);
+}
+
+static int run_sweep(int argc, char **argv, const sweep_args *a, bool resuming)
+{
+    mc_error err = {{0}};
+    int status = MC_OK;
+    size_t ni = a->n_integrands, ne = a->n_estimators;
+    mc_integrand **igs = calloc(ni, sizeof *igs);
+    mc_estimator **ests = calloc(ne, sizeof *ests);
+    sweep_pair *pairs = calloc(ni * ne, sizeof *pairs);
+    size_t n_pairs = 0, not_applicable = 0;
+    mc_row *done = NULL, *rows = NULL;
+    size_t n_done = 0, n_rows = 0;
+    char *csv_path = path_join(a->dir, "sweep.csv");
+    char *journal_path = path_join(a->dir, "sweep.journal");
+    char *args_path = path_join(a->dir, "sweep.args");
+    FILE *journal = NULL;
+
+    /* Everything that can be wrong with the input is found before any cell runs. */
+    for (size_t e = 0; e < ne && !status; e++)
+        status = mc_estimator_create(a->estimators[e], &ests[e], &err);
+    for (size_t i = 0; i < ni && !status; i++) {
+        status = mc_integrand_create(a->integrands[i], &igs[i], &err);
+        for (size_t e = 0; e < ne && !status; e++) {
+            char why[512];
+            mc_plan *plan;
+            status = mc_estimator_bind(ests[e], igs[i], &plan, why, sizeof why);
+            if (status) {
+                mc_error_set(&err, status, "%s", why);
+            } else if (!plan) {
+                not_applicable++;
+                if (a->explicit_pairs)
+                    fprintf(stderr, "mcvar sweep: note: %s does not apply to %s: %s\n",
+                            ests[e]->canonical, igs[i]->canonical, why);
+            } else {
+                pairs[n_pairs++] = (sweep_pair){i, e, plan};
+            }
+        }
+    }
+    if (!status && n_pairs == 0)
+        status = mc_error_set(&err, MC_EUSAGE, "no estimator applies to any integrand given");
+    if (!status)
+        status = ensure_dir(a->dir, &err);
+    if (!status && resuming)
+        status = read_journal(journal_path, &done, &n_done, &err);
+    if (!status && !resuming)
+        status = write_args(args_path, argc, argv, &err);
+    if (!status && resuming) {
+        /* Rewrite the journal whole (header and complete rows, through a rename),
+         * so that new rows never follow a partial line. */
+        char *tmp;
+        FILE *f = mc_atomic_open(journal_path, &tmp, &err);
+        status = f ? MC_OK : MC_EIO;
+        if (f) {
+            fprintf(f, "%s\n", mc_csv_header);
+            for (size_t d = 0; d < n_done; d++)
+                mc_csv_write_row(f, &done[d]);
+            status = mc_atomic_commit(f, tmp, journal_path, &err);
+        }
+    }
+    if (!status) {
+        journal = fopen(journal_path, resuming ? "ab" : "wb");
+        if (!journal)
+            status = mc_error_set(&err, MC_EIO, "%s: cannot write: %s", journal_path,
+                                  strerror(errno));
+        else if (!resuming)
+            fprintf(journal, "%s\n", mc_csv_header);
+    }
+    if (status) {
+        fprintf(stderr, "mcvar sweep: %s\n", err.msg);
+        goto cleanup;
+    }
+    if (!a->explicit_pairs && not_applicable)
+        fprintf(stderr, "mcvar sweep: %zu integrand-estimator pairs do not apply "
+                        "(mcvar list shows which and why)\n", not_applicable);
+
+    snprintf(interrupted_message, sizeof interrupted_message,
+             "\nmcvar sweep: interrupted; finished cells are kept: mcvar sweep --resume %s\n",
+             a->dir);
+    interrupted_dir_set = 1;
+    signal(SIGINT, on_interrupt);
+    signal(SIGTERM, on_interrupt);
+
+    size_t total = n_pairs * a->n_ns;
+    rows = calloc(total, sizeof *rows);
+    bool progress = isatty(2);
+    struct timespec start;
+    clock_gettime(CLOCK_MONOTONIC, &start);
+    size_t ran = 0, to_run = total;
+    for (size_t c = 0; c < total; c++) {
+        const sweep_pair *p = &pairs[c / a->n_ns];
+        uint64_t n = a->ns[c % a->n_ns];
+        for (size_t d = 0; d < n_done; d++)
+            if (done[d].integrand &&
+                same_cell(&done[d], igs[p->integrand]->canonical, p->plan->canonical, n, a)) {
+                rows[c] = done[d];
+                memset(&done[d], 0, sizeof done[d]);
+                to_run--;
+                break;
+            }
+    }
+    for (size_t c = 0; c < total; c++) {
+        if (rows[c].integrand)
+            continue;
+        const sweep_pair *p = &pairs[c / a->n_ns];
+        mc_cell_options opt = {.n = a->ns[c % a->n_ns], .replicates = a->replicates,
+                               .seed = a->seed, .threads = a->threads};
+        status = mc_run_cell(igs[p->integrand], ests[p->estimator], p->plan, &opt, &rows[c],
+                             &err);
+        if (status) {
+            fprintf(stderr, "mcvar sweep: %s\n", err.msg);
+            goto cleanup;
+        }
+        mc_csv_write_row(journal, &rows[c]);
+        fflush(journal);
+        ran++;
+        if (progress) {
+            struct timespec now;
+            clock_gettime(CLOCK_MONOTONIC, &now);
+            double elapsed = (double)(now.tv_sec - start.tv_sec) +
+                             1e-9 * (double)(now.tv_nsec - start.tv_nsec);
+            double eta = elapsed / (double)ran * (double)(to_run - ran);
+            fprintf(stderr, "\rmcvar sweep: %zu/%zu cells, ETA %.0f s   ", total - to_run + ran,
+                    total, eta);
+        }
+    }
+    if (progress)
+        fprintf(stderr, "\n");
+    n_rows = total;
+    status = mc_csv_write(csv_path, rows, n_rows, &err);
+    if (!status) {
+        char *command_line = join_command_line(argc, argv);
+        status = mc_report_write(a->dir, rows, n_rows, command_line, &err);
+        free(command_line);
+    }
+    if (status) {
+        fprintf(stderr, "mcvar sweep: %s\n", err.msg);
+        goto cleanup;
+    }
+    fclose(journal);
+    journal = NULL;
+    remove(journal_path);
+    remove(args_path);
+
+cleanup:
+    interrupted_dir_set = 0;
+    if (journal)
+        fclose(journal);
+    for (size_t c = 0; rows && c < n_pairs * a->n_ns; c++)
+        mc_row_free(&rows[c]);
+    free(rows);
+    for (size_t d = 0; d < n_done; d++)
+        mc_row_free(&done[d]);
+    free(done);
+    for (size_t p = 0; p < n_pairs; p++)
+        mc_estimator_free_plan(pairs[p].plan);
+    free(pairs);
+    for (size_t i = 0; i < ni; i++)
+        mc_integrand_free(igs[i]);
+    for (size_t e = 0; e < ne; e++)
+        mc_estimator_free(ests[e]);
+    free(igs);
+    free(ests);
+    free(csv_path);
+    free(journal_path);
+    free(args_path);
+    return status;
+}
+
+int mc_cmd_sweep(int argc, char **argv)
+{
+    sweep_args a;
+    const char *resume_dir = NULL;
+    int status = parse_sweep_args(argc, argv, &a, &resume_dir);
+    if (status || !resume_dir) {
+        if (!status)
+            status = run_sweep(argc, argv, &a, false);
+        sweep_args_free(&a);
+        return status;
+    }
+    if (argc != 3) {
+        sweep_args_free(&a);
+        return usage_error("%s", "--resume DIR takes no other options: it reruns the sweep's own");
+    }
+    sweep_args_free(&a);
+    mc_error err;
+    char *args_path = path_join(resume_dir, "sweep.args");
+    int saved_argc;
+    char **saved_argv = NULL, *storage = NULL;
+    status = read_args(args_path, &saved_argc, &saved_argv, &storage, &err);
+    free(args_path);
+    if (status) {
+        fprintf(stderr, "mcvar sweep: %s\n", err.msg);
+        return status;
+    }
+    const char *ignored = NULL;
+    status = parse_sweep_args(saved_argc, saved_argv, &a, &ignored);
+    if (!status) {
+        a.dir = resume_dir;
+        status = run_sweep(saved_argc, saved_argv, &a, true);
+    }
+    sweep_args_free(&a);
+    free(saved_argv);
+    free(storage);
+    return status;
+}

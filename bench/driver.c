@@ -1,0 +1,193 @@
+/* driver.c: running the M replicates of a cell and reducing them to a row
+ * (DESIGN.md, "Statistics of a cell").
+ *
+ * Replicate j of a cell draws from generators seeded by (base seed, the cell's
+ * canonical key, j), never by thread, and its estimate lands in slot j; the
+ * slots are reduced in index order. So every column but the timing ones is the
+ * same for any thread count and any schedule. */
+#include "bench/driver.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "core/stats.h"
+
+static double thread_cpu_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The canonical key of a cell: what its seeds hash. */
+static char *cell_key(const mc_integrand *ig, const mc_plan *plan, uint64_t n)
+{
+    mc_strbuf sb = {0};
+    mc_strbuf_printf(&sb, "%s|%s|%llu", ig->canonical, plan->canonical, (unsigned long long)n);
+    return mc_strbuf_take(&sb);
+}
+
+mc_status mc_run_replicates(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
+                            const mc_cell_options *opt, double *out, mc_counters *counters,
+                            double *cpu_seconds, mc_error *err)
+{
+    char *key = cell_key(ig, plan, opt->n);
+    mc_counters total = {0};
+    double cpu = 0.0;
+    bool out_of_memory = false;
+    long long m = (long long)opt->replicates;
+#pragma omp parallel num_threads(opt->threads) reduction(+ : cpu)
+    {
+        mc_run run = {0};
+        run.scratch = mc_scratch_alloc(ig);
+        if (!run.scratch) {
+#pragma omp atomic write
+            out_of_memory = true;
+        }
+#pragma omp for schedule(dynamic, 1)
+        for (long long j = 0; j < m; j++) {
+            if (!run.scratch)
+                continue;
+            /* A fresh block k > 0 shifts the replicate index by k * 2^40. */
+            uint64_t index = (uint64_t)j + (opt->seed_block << 40);
+            mc_rng_for_replicate(&run.rng, opt->seed, key, index, MC_STREAM_SAMPLES);
+            mc_rng_for_replicate(&run.rng_aux, opt->seed, key, index, MC_STREAM_ROULETTE);
+            double t0 = thread_cpu_seconds();
+            out[j] = est->type->estimate(plan, ig, (size_t)opt->n, &run);
+            cpu += thread_cpu_seconds() - t0;
+        }
+#pragma omp critical
+        mc_counters_add(&total, &run.counters);
+        mc_scratch_free(run.scratch);
+    }
+    free(key);
+    if (out_of_memory)
+        return mc_error_set(err, MC_EIO, "out of memory");
+    if (counters)
+        *counters = total;
+    if (cpu_seconds)
+        *cpu_seconds = cpu;
+    return MC_OK;
+}
+
+/* Shape diagnostics of the replicate estimates y[m] about their mean: the
+ * excess kurtosis and the largest share of the total absolute deviation. */
+static void shape_diagnostics(const double *y, size_t m, double mean, double *kurtosis,
+                              double *max_weight)
+{
+    double m2 = 0, m4 = 0, abs_sum = 0, abs_max = 0;
+    for (size_t j = 0; j < m; j++) {
+        double d = y[j] - mean;
+        m2 += d * d;
+        m4 += d * d * d * d;
+        abs_sum += fabs(d);
+        abs_max = fmax(abs_max, fabs(d));
+    }
+    m2 /= (double)m;
+    m4 /= (double)m;
+    *kurtosis = m2 > 0 ? m4 / (m2 * m2) - 3.0 : NAN;
+    *max_weight = abs_sum > 0 ? abs_max / abs_sum : 0.0;
+}
+
+/* The variance is flagged unreliable when its own relative standard error,
+ * estimated from the replicates' kurtosis as sqrt((kappa - (M-3)/(M-1)) / M)
+ * (the large-sample variance of S^2, kappa the non-excess kurtosis), exceeds
+ * 1/2: then the chi-square interval, which assumes normal replicates, is not to
+ * be trusted. Infinite-variance integrands (x^-p, p >= 1/2) and proposals with
+ * lighter tails than f trip it, since their kurtosis grows with M. */
+static bool variance_unreliable(double excess_kurtosis, double m)
+{
+    if (isnan(excess_kurtosis))
+        return false;
+    double kappa = excess_kurtosis + 3.0;
+    double rel_var = (kappa - (m - 3.0) / (m - 1.0)) / m;
+    return rel_var > 0.25;
+}
+
+mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
+                      const mc_cell_options *opt, mc_row *row, mc_error *err)
+{
+    memset(row, 0, sizeof *row);
+    size_t m = (size_t)opt->replicates;
+    double *y = malloc(m * sizeof *y);
+    if (!y)
+        return mc_error_set(err, MC_EIO, "out of memory");
+    mc_counters counters;
+    double cpu;
+    mc_status s = mc_run_replicates(ig, est, plan, opt, y, &counters, &cpu, err);
+    if (s) {
+        free(y);
+        return s;
+    }
+    mc_accum acc = {0};
+    for (size_t j = 0; j < m; j++)
+        mc_accum_add(&acc, y[j]);
+
+    row->integrand = strdup(ig->canonical);
+    row->estimator = strdup(plan->canonical);
+    row->dim = mc_integrand_dim(ig);
+    row->n = opt->n;
+    row->replicates = opt->replicates;
+    row->seed = opt->seed;
+    row->reference = ig->has_reference ? ig->reference : NAN;
+    row->mean = acc.mean;
+    row->variance = mc_accum_variance(&acc);
+    row->bias = row->mean - row->reference;
+    double ref_se = ig->has_reference ? ig->reference_stderr : 0.0;
+    row->bias_stderr = sqrt(row->variance / (double)m + ref_se * ref_se);
+    row->bias_t = row->bias / row->bias_stderr;
+    mc_variance_interval(row->variance, (double)m, 0.05, &row->variance_lo, &row->variance_hi);
+    row->per_sample_variance = (double)opt->n * row->variance;
+    double bias2 = ig->has_reference ? row->bias * row->bias : 0.0;
+    row->rmse = sqrt(bias2 + row->variance);
+    double scale = ig->has_reference ? fabs(row->reference) : fabs(row->mean);
+    row->rel_rmse = row->rmse / scale;
+    double samples = (double)opt->n * (double)m;
+    row->ns_per_sample = 1e9 * cpu / samples;
+    double seconds_per_estimate = cpu / (double)m;
+    row->efficiency = 1.0 / (row->variance * seconds_per_estimate);
+    /* At this cell's efficiency, a relative RMSE of r costs 1 / (eff (r I)^2). */
+    row->time_to_1pct_s = 1.0 / (row->efficiency * (0.01 * scale) * (0.01 * scale));
+    row->nonfinite = counters.nonfinite;
+    row->threads = opt->threads;
+    shape_diagnostics(y, m, acc.mean, &row->kurtosis, &row->max_weight);
+    row->variance_unreliable = variance_unreliable(row->kurtosis, (double)m);
+    row->rays_camera = counters.rays_camera;
+    row->rays_shadow = counters.rays_shadow;
+    row->rays_brdf = counters.rays_brdf;
+    free(y);
+    return MC_OK;
+}
+
+mc_status mc_run_cell_specs(const char *integrand_spec, const char *estimator_spec,
+                            const mc_cell_options *opt, mc_row *row, mc_error *err)
+{
+    mc_integrand *ig = NULL;
+    mc_estimator *est = NULL;
+    mc_plan *plan = NULL;
+    char why[512];
+    mc_status s = mc_integrand_create(integrand_spec, &ig, err);
+    if (!s)
+        s = mc_estimator_create(estimator_spec, &est, err);
+    if (!s) {
+        s = mc_estimator_bind(est, ig, &plan, why, sizeof why);
+        if (s)
+            mc_error_set(err, s, "%s", why);
+        else if (!plan)
+            s = mc_error_set(err, MC_EUSAGE, "estimator '%s' does not apply to '%s': %s",
+                             est->canonical, ig->canonical, why);
+    }
+    if (!s)
+        s = mc_run_cell(ig, est, plan, opt, row, err);
+    mc_estimator_free_plan(plan);
+    mc_estimator_free(est);
+    mc_integrand_free(ig);
+    return s;
+}

@@ -1,0 +1,41 @@
+/* driver.h: running cells. A cell is (integrand, estimator, n) measured over M
+ * replicates (DESIGN.md, "Statistics of a cell"). The driver is the only place
+ * that runs estimators; reports read the rows it produces. */
+#ifndef MC_DRIVER_H
+#define MC_DRIVER_H
+
+#include <stdint.h>
+
+#include "core/error.h"
+#include "estimators/estimator.h"
+#include "integrands/integrand.h"
+#include "reports/row.h"
+
+typedef struct mc_cell_options {
+    uint64_t n;           /* inner evaluations per estimate */
+    uint64_t replicates;  /* M >= 2 */
+    uint64_t seed;        /* base seed */
+    uint64_t seed_block;  /* 0 normally; k > 0 draws the k-th fresh block of seeds
+                             (mcvar check's re-run) without changing the canonical key */
+    int threads;          /* >= 1 */
+} mc_cell_options;
+
+/* Run one cell of a bound (applicable) estimator and fill row (caller frees it
+ * with mc_row_free). Every column but the timing ones (ns_per_sample,
+ * efficiency, time_to_1pct_s, threads) is a function of the specs, n, M and
+ * seed alone, whatever the thread count. */
+mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
+                      const mc_cell_options *opt, mc_row *row, mc_error *err);
+
+/* The same from spec strings: builds, binds, runs and frees. A pair that does not
+ * apply is a usage error whose message says why. */
+mc_status mc_run_cell_specs(const char *integrand_spec, const char *estimator_spec,
+                            const mc_cell_options *opt, mc_row *row, mc_error *err);
+
+/* The replicate estimates themselves (for tests and F-tests): out[M], in
+ * replicate order; counters summed over replicates. */
+mc_status mc_run_replicates(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
+                            const mc_cell_options *opt, double *out, mc_counters *counters,
+                            double *cpu_seconds, mc_error *err);
+
+#endif

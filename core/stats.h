@@ -1,0 +1,53 @@
+/* stats.h: the one accumulator, and the quantiles the tests and checks use.
+ *
+ * mc_accum is Welford's online mean and sum of squared deviations (Welford 1962)
+ * with the pairwise merge of Chan, Golub and LeVeque (1979):
+ *   n = na + nb, delta = mean_b - mean_a,
+ *   mean = mean_a + delta * nb / n,  M2 = M2a + M2b + delta^2 na nb / n.
+ * It never forms sum(x^2) - n mean^2, which cancels catastrophically when the
+ * spread is small beside the mean (tests/test_stats.c shows both). Quantiles come
+ * from GSL's cumulative distribution functions, not from hand-written code. */
+#ifndef MC_STATS_H
+#define MC_STATS_H
+
+#include <stdint.h>
+
+typedef struct mc_accum {
+    double n;    /* a count, in double so merges of huge counts stay exact to 2^53 */
+    double mean;
+    double m2;   /* sum of squared deviations from the mean */
+} mc_accum;
+
+static inline void mc_accum_add(mc_accum *a, double x)
+{
+    a->n += 1.0;
+    double delta = x - a->mean;
+    a->mean += delta / a->n;
+    a->m2 += delta * (x - a->mean);
+}
+
+/* a <- a merged with b (Chan et al.). */
+void mc_accum_merge(mc_accum *a, const mc_accum *b);
+/* The unbiased sample variance S^2 = M2 / (n - 1); NaN when n < 2. */
+double mc_accum_variance(const mc_accum *a);
+
+/* Quantiles: the p-quantile of each distribution (GSL). */
+double mc_chi2_quantile(double p, double dof);
+double mc_student_t_quantile(double p, double dof);
+double mc_normal_quantile(double p);
+double mc_fdist_quantile(double p, double dof1, double dof2);
+/* Upper tail probabilities (p-values). */
+double mc_chi2_upper(double x, double dof);
+double mc_student_t_two_sided(double t, double dof);
+double mc_fdist_upper(double x, double dof1, double dof2);
+double mc_binomial_upper(unsigned k, double p, unsigned n); /* P(X >= k) */
+
+/* The per-test level that keeps the family-wise false-alarm rate at alpha over
+ * m independent tests (Sidak 1967): 1 - (1 - alpha)^(1/m). */
+double mc_sidak(double alpha, double m);
+
+/* The (1 - alpha) confidence interval for a variance from S^2 of m samples:
+ *   [(m-1) S^2 / chi2_{1-alpha/2}, (m-1) S^2 / chi2_{alpha/2}]. */
+void mc_variance_interval(double s2, double m, double alpha, double *lo, double *hi);
+
+#endif

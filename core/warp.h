@@ -1,0 +1,155 @@
+/* warp.h: sampling warps, pure functions of uniform numbers u in [0,1)^2
+ * (pbrt-v4 util/sampling.h style: sample, pdf, and invert where an inverse
+ * exists). No generator inside: stratification, inversion and tests come free.
+ *
+ * Conventions
+ * - Directions are unit vectors; solid-angle pdfs are per steradian.
+ * - Functions "about an axis" take a unit axis and build the frame with
+ *   mc_onb_from_normal (Duff et al. 2017), so any axis (including -z) works.
+ * - Every pdf is 0 outside the warp's support, never NaN or Inf, except the
+ *   lecture's naive hemisphere whose solid-angle pdf 1/(pi^2 sin theta) diverges
+ *   at the pole by nature (it returns +Inf only at sin theta == 0 exactly).
+ * - u may be 0 and up to 1 - 2^-53; outputs stay finite and directions unit.
+ * - Supports are closed, with a slack of 1e-14 in cos theta (or in r^2 for the
+ *   disk): a rotation to an axis and back rounds a boundary sample by ~1e-17,
+ *   and it must keep its pdf. pdfs take directions in the warp's own frame
+ *   (mc_from_axis first for another axis).
+ *
+ * Maths: cs348b 2003 lecture (reference/), pbrt-v4 chapter A.5 and
+ * util/sampling.h, Shirley and Chiu 1997 (concentric disk), Heitz 2019 (the
+ * triangle map), Duff et al. 2017 (orthonormal basis), Walker 1977 / Vose 1991
+ * (alias table). core/warp_table.h names these warps for `mcvar warp` and the
+ * chi-square tests. */
+#ifndef MC_WARP_H
+#define MC_WARP_H
+
+#include <stddef.h>
+
+#include "core/vec.h"
+
+typedef struct mc_vec2 {
+    double x, y;
+} mc_vec2;
+
+/* Orthonormal basis (t, b, n) from a unit normal n, no singularity (Duff et al.). */
+void mc_onb_from_normal(mc_vec3 n, mc_vec3 *t, mc_vec3 *b);
+
+/* Hemispheres about +z (use the _axis forms for any other axis). */
+/* The lecture's naive map: theta = pi/2 u0, phi = 2 pi u1. pdf in solid angle
+ * 1 / (pi^2 sin theta). */
+mc_vec3 mc_sample_hemisphere_naive(mc_vec2 u);
+double mc_hemisphere_naive_pdf(mc_vec3 w);
+mc_vec2 mc_invert_hemisphere_naive(mc_vec3 w);
+/* Uniform by solid angle: cos theta = u0, phi = 2 pi u1; pdf 1/(2 pi). */
+mc_vec3 mc_sample_hemisphere_uniform(mc_vec2 u);
+double mc_hemisphere_uniform_pdf(mc_vec3 w);
+mc_vec2 mc_invert_hemisphere_uniform(mc_vec3 w);
+/* Cosine-weighted (Malley's method through the concentric disk); pdf cos/pi.
+ * u0 = 0 or u1 = 0 lands on the rim of the disk, the horizon, where pdf is 0. */
+mc_vec3 mc_sample_hemisphere_cosine(mc_vec2 u);
+double mc_hemisphere_cosine_pdf(mc_vec3 w);
+mc_vec2 mc_invert_hemisphere_cosine(mc_vec3 w);
+
+/* Uniform cone about +z with cos_max in [-1, 1) (cos_max = 1 is a single
+ * direction, which has no density); pdf 1 / (2 pi (1 - cos_max)). 1 - cos theta
+ * is sampled directly (uniform on [0, 1 - cos_max]), so cos_max -> 1 keeps its
+ * precision: 1 - cos_max is exact for cos_max >= 0.5. u0 = 0 is the axis. */
+mc_vec3 mc_sample_cone(mc_vec2 u, double cos_max);
+double mc_cone_pdf(mc_vec3 w, double cos_max);
+mc_vec2 mc_invert_cone(mc_vec3 w, double cos_max);
+
+/* Phong lobe cos^n about +z, n >= 0 (tested to 1e9): pdf (n+1)/(2 pi) cos^n theta
+ * on the hemisphere; cos theta = (1 - u0)^(1/(n+1)) computed as exp(L) and
+ * 1 - cos theta as -expm1(L), L = log1p(-u0)/(n+1), so large n does not collapse
+ * to the axis and u0 = 0 (the axis) never takes log(0). */
+mc_vec3 mc_sample_phong_lobe(mc_vec2 u, double n);
+double mc_phong_lobe_pdf(mc_vec3 w, double n);
+mc_vec2 mc_invert_phong_lobe(mc_vec3 w, double n);
+
+/* 1 - cos theta of a unit direction about +z, as sin^2 / (1 + cos) when cos > 0:
+ * no cancellation near the pole, so narrow cones keep their digits. */
+double mc_one_minus_cos_theta(mc_vec3 w);
+/* The azimuth of w about +z as a fraction of a turn, in [0, 1). */
+double mc_azimuth_turns(mc_vec3 w);
+
+/* The same warps about an arbitrary unit axis. */
+mc_vec3 mc_to_axis(mc_vec3 local, mc_vec3 axis);   /* local +z -> axis */
+mc_vec3 mc_from_axis(mc_vec3 world, mc_vec3 axis); /* inverse of mc_to_axis */
+
+/* Unit disk: pdf 1/pi in area. */
+mc_vec2 mc_sample_disk_polar(mc_vec2 u);          /* r = sqrt(u0), phi = 2 pi u1 */
+mc_vec2 mc_invert_disk_polar(mc_vec2 p);
+mc_vec2 mc_sample_disk_concentric(mc_vec2 u);     /* Shirley and Chiu 1997 */
+mc_vec2 mc_invert_disk_concentric(mc_vec2 p);
+/* Rejection from the square, drawing pairs from next(state) until one lands in
+ * the disk; *tries (if tries is not NULL) counts the pairs drawn (4/pi on
+ * average). No inverse: it consumes a random count of uniforms. */
+mc_vec2 mc_sample_disk_rejection(double (*next)(void *state), void *state, unsigned *tries);
+double mc_disk_pdf(mc_vec2 p);
+
+/* Uniform by area on triangle (a, b, c) (pbrt-v4's area-preserving map) and on
+ * the parallelogram p0 + s e1 + t e2; pdf = 1 / area (0 for a degenerate shape). */
+mc_vec3 mc_sample_triangle(mc_vec2 u, mc_vec3 a, mc_vec3 b, mc_vec3 c);
+mc_vec2 mc_invert_triangle(mc_vec3 p, mc_vec3 a, mc_vec3 b, mc_vec3 c);
+double mc_triangle_area(mc_vec3 a, mc_vec3 b, mc_vec3 c);
+mc_vec3 mc_sample_quad(mc_vec2 u, mc_vec3 p0, mc_vec3 e1, mc_vec3 e2);
+mc_vec2 mc_invert_quad(mc_vec3 p, mc_vec3 p0, mc_vec3 e1, mc_vec3 e2);
+
+/* Uniform on the unit sphere: pdf 1/(4 pi). */
+mc_vec3 mc_sample_sphere(mc_vec2 u);
+double mc_sphere_pdf(void);
+mc_vec2 mc_invert_sphere(mc_vec3 w);
+
+/* A sphere light (center, radius) seen from point `from`: directions uniform in
+ * the cone it subtends, sin^2 theta_max = r^2 / d^2 and
+ * 1 - cos theta_max = sin^2 / (1 + cos), the small-angle Taylor series
+ * sin^2/2 + sin^4/8 + ... in closed form (no cancellation at any distance). From
+ * a point inside (or on) the sphere the cone is the whole sphere of directions
+ * (pdf 1/(4 pi)). Returns the direction and writes the solid-angle pdf; a sphere
+ * too small to resolve from `from` (1 - cos theta_max underflows) gives pdf 0,
+ * the sample to be rejected. */
+mc_vec3 mc_sample_sphere_cone(mc_vec2 u, mc_vec3 center, double radius, mc_vec3 from,
+                              double *pdf);
+double mc_sphere_cone_pdf(mc_vec3 w, mc_vec3 center, double radius, mc_vec3 from);
+mc_vec2 mc_invert_sphere_cone(mc_vec3 w, mc_vec3 center, double radius, mc_vec3 from);
+
+/* Area density to solid-angle density: pdf_area * r^2 / |cos theta_l|, and 0
+ * (the sample is to be rejected) when r^2 or cos theta_l is 0 or not finite,
+ * pdf_area is negative or not finite, or the quotient overflows. */
+double mc_area_to_solid_angle_pdf(double pdf_area, double dist2, double cos_light);
+
+/* Piecewise-constant 1-D distribution over n bins of [0,1) (pbrt's
+ * PiecewiseConstant1D), in core/distribution.c. init returns 0, or -1 (and
+ * leaves d empty) when n == 0, a weight is negative or not finite, their sum
+ * overflows, or memory runs out. All-zero weights give the uniform distribution.
+ * A bin of weight 0 is never chosen. Caller frees with mc_distribution1d_free
+ * (which accepts NULL and an emptied d). Output pointers may be NULL. */
+typedef struct mc_distribution1d {
+    size_t n;
+    double *func; /* n, the (non-negative) weights */
+    double *cdf;  /* n + 1 */
+    double integral;
+} mc_distribution1d;
+int mc_distribution1d_init(mc_distribution1d *d, const double *weights, size_t n);
+void mc_distribution1d_free(mc_distribution1d *d);
+/* Continuous sample in [0,1) with its pdf; *bin gets the bin. The discrete form
+ * returns the bin with its pmf and the rest of u, rescaled to [0, 1). */
+double mc_distribution1d_sample(const mc_distribution1d *d, double u, double *pdf, size_t *bin);
+size_t mc_distribution1d_sample_discrete(const mc_distribution1d *d, double u, double *pmf,
+                                         double *u_remapped);
+double mc_distribution1d_pmf(const mc_distribution1d *d, size_t bin);
+
+/* Walker's alias table over n weights (Vose's construction): O(1) sampling.
+ * init, free and the weight rules as for mc_distribution1d; pmf and
+ * u_remapped may be NULL. u_remapped has about 53 - log2(n) random bits. */
+typedef struct mc_alias_table {
+    size_t n;
+    double *prob;   /* n: acceptance probability of bin i */
+    size_t *alias;  /* n */
+    double *pmf;    /* n: the normalized weights */
+} mc_alias_table;
+int mc_alias_table_init(mc_alias_table *t, const double *weights, size_t n);
+void mc_alias_table_free(mc_alias_table *t);
+size_t mc_alias_table_sample(const mc_alias_table *t, double u, double *pmf, double *u_remapped);
+
+#endif

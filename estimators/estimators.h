@@ -1,0 +1,23 @@
+/* estimators.h: the estimator types (one file each in estimators/). */
+#ifndef MC_ESTIMATORS_H
+#define MC_ESTIMATORS_H
+
+#include <stddef.h>
+
+#include "estimators/estimator.h"
+
+extern const mc_estimator_type mc_estimator_uniform;    /* uniform.c */
+extern const mc_estimator_type mc_estimator_importance; /* importance.c */
+extern const mc_estimator_type mc_estimator_stratified; /* stratified.c */
+extern const mc_estimator_type mc_estimator_splitting;  /* splitting.c */
+extern const mc_estimator_type mc_estimator_roulette;   /* roulette.c */
+extern const mc_estimator_type mc_estimator_mis;        /* mis.c */
+
+/* The estimators of a sweep with no -e, each with its default parameters. */
+extern const char *const mc_estimators_default[];
+
+/* Cells per axis of the stratified grid for n samples in d dimensions
+ * (stratified.c): their product is n. */
+void mc_stratified_grid(size_t n, int d, size_t *cells);
+
+#endif

@@ -1,0 +1,59 @@
+/* importance.c: importance sampling, (1/n) sum f(x_i)/p(x_i) with x_i ~ p, one
+ * technique of the integrand (lecture, "Importance Sampling"; unbiased wherever
+ * p > 0 on the support of f). Default: the integrand's preferred technique. */
+#include "estimators/estimator.h"
+#include "estimators/one_sample.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct importance_plan {
+    mc_plan base;
+    int technique;
+} importance_plan;
+
+static const mc_param importance_params_doc[] = {
+    {"technique", "name", "preferred", "the technique to sample (the integrand's preferred one by default)"},
+    {NULL, NULL, NULL, NULL},
+};
+
+static mc_status importance_create(const mc_spec *spec, mc_estimator *est, mc_error *err)
+{
+    return mc_technique_key_create(spec, est, "importance", err);
+}
+
+static mc_status importance_bind(const mc_estimator *est, const mc_integrand *ig, mc_plan **plan,
+                                 char *why, size_t why_size)
+{
+    const char *technique = est->params;
+    int t = mc_resolve_technique(ig, technique, why, why_size);
+    if (t < 0)
+        return MC_EUSAGE;
+    if (!technique && t == 0) {
+        snprintf(why, why_size, "no importance technique (only uniform)");
+        return MC_OK;
+    }
+    char canonical[256];
+    snprintf(canonical, sizeof canonical, "importance:technique=%s", ig->techniques[t].name);
+    importance_plan *pl = (importance_plan *)mc_plan_alloc(sizeof *pl, canonical);
+    pl->technique = t;
+    *plan = &pl->base;
+    return MC_OK;
+}
+
+static double importance_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
+                                  mc_run *run)
+{
+    const importance_plan *pl = (const importance_plan *)plan;
+    return mc_estimate_independent(ig, pl->technique, n, run);
+}
+
+const mc_estimator_type mc_estimator_importance = {
+    .name = "importance",
+    .summary = "x ~ p for one technique of the integrand; f/p",
+    .params = importance_params_doc,
+    .create = importance_create,
+    .bind = importance_bind,
+    .estimate = importance_estimate,
+};

@@ -1,0 +1,326 @@
+/* mis.c: multiple importance sampling (Veach and Guibas 1995; Veach's thesis
+ * ch. 9; lecture, "Multiple Importance Sampling"). Techniques i = 1..T take n_i
+ * samples each (sum n_i = n) and
+ *
+ *   F = sum_i (1/n_i) sum_j w_i(x_ij) f(x_ij) / p_i(x_ij),
+ *
+ * unbiased whenever the weights sum to 1 wherever f != 0. With q_k = n_k p_k(x):
+ *   balance  w_i = q_i / sum_k q_k                   (the lecture's)
+ *   power    w_i = q_i^b / sum_k q_k^b               (b = beta, default 2)
+ *   maximum  w_i = 1 if q_i is the largest, else 0   (ties share equally)
+ *   cutoff   w_i = q_i / sum_{q_k >= a max q} q_k if q_i >= a max q, else 0
+ * Veach's bound for the balance heuristic:
+ *   V[F_balance] <= V[F_any] + (1/min_i n_i - 1/n) I^2.
+ * n_i = floor(fraction_i n), the remainder going one each to the largest
+ * fractional parts. The weights are computed on q / max q, so neither a huge
+ * pdf nor beta overflows; an infinite pdf (a delta) takes all the weight. */
+#include "estimators/estimator.h"
+#include "estimators/mis.h"
+#include "estimators/one_sample.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *const heuristic_names[] = {"balance", "power", "maximum", "cutoff", NULL};
+
+typedef struct mis_params {
+    mc_mis_heuristic heuristic;
+    double beta, alpha;
+    char **techniques; /* NULL: the integrand's default list */
+    size_t n_techniques;
+    double *fractions; /* NULL: equal */
+    size_t n_fractions;
+} mis_params;
+
+typedef struct mis_plan {
+    mc_plan base;
+    mc_mis_heuristic heuristic;
+    double beta, alpha;
+    int count;
+    int technique[MC_MAX_TECHNIQUES];
+    double fraction[MC_MAX_TECHNIQUES];
+} mis_plan;
+
+static const mc_param mis_params_doc[] = {
+    {"heuristic", "name", "balance", "balance, power, maximum or cutoff"},
+    {"techniques", "name[]", "integrand's", "the techniques to combine (the integrand's MIS default)"},
+    {"fractions", "real[]", "equal", "share of the n samples per technique, summing to 1"},
+    {"beta", "real", "2", "exponent of the power heuristic"},
+    {"alpha", "real", "0.1", "cutoff of the cutoff heuristic, relative to the largest q"},
+    {NULL, NULL, NULL, NULL},
+};
+
+double mc_mis_weight(mc_mis_heuristic heuristic, const double *q, int count, int i, double beta,
+                     double alpha)
+{
+    double qmax = 0.0;
+    int n_inf = 0;
+    for (int k = 0; k < count; k++) {
+        qmax = fmax(qmax, q[k]);
+        n_inf += isinf(q[k]) && q[k] > 0;
+    }
+    if (!(q[i] > 0) || !(qmax > 0))
+        return 0.0; /* covers q_i = 0 and NaN: this technique cannot make x */
+    if (n_inf > 0)
+        return isinf(q[i]) ? 1.0 / n_inf : 0.0;
+    double sum = 0.0;
+    switch (heuristic) {
+    case MC_MIS_BALANCE:
+        for (int k = 0; k < count; k++)
+            sum += q[k] > 0 ? q[k] / qmax : 0.0;
+        return (q[i] / qmax) / sum;
+    case MC_MIS_POWER:
+        for (int k = 0; k < count; k++)
+            sum += q[k] > 0 ? pow(q[k] / qmax, beta) : 0.0;
+        return pow(q[i] / qmax, beta) / sum;
+    case MC_MIS_MAXIMUM: {
+        int ties = 0;
+        for (int k = 0; k < count; k++)
+            ties += q[k] == qmax;
+        return q[i] == qmax ? 1.0 / ties : 0.0;
+    }
+    case MC_MIS_CUTOFF: {
+        double cut = alpha * qmax;
+        if (q[i] < cut)
+            return 0.0;
+        for (int k = 0; k < count; k++)
+            sum += q[k] >= cut ? q[k] / qmax : 0.0;
+        return (q[i] / qmax) / sum;
+    }
+    }
+    return 0.0;
+}
+
+void mc_mis_allocate(size_t n, const double *fraction, int count, size_t *n_i)
+{
+    size_t given = 0;
+    double rest[MC_MAX_TECHNIQUES];
+    for (int i = 0; i < count; i++) {
+        double share = fraction[i] * (double)n;
+        n_i[i] = (size_t)floor(share);
+        rest[i] = share - (double)n_i[i];
+        given += n_i[i];
+    }
+    while (given < n) { /* at most count rounds: each takes the largest remainder */
+        int best = 0;
+        for (int i = 1; i < count; i++)
+            if (rest[i] > rest[best])
+                best = i;
+        n_i[best]++;
+        rest[best] = -1.0;
+        given++;
+    }
+}
+
+static mc_status mis_create(const mc_spec *spec, mc_estimator *est, mc_error *err)
+{
+    const char *heuristic;
+    mis_params *p = calloc(1, sizeof *p);
+    est->params = p;
+    char *const *names;
+    mc_status s = mc_spec_word(spec, "heuristic", "balance", heuristic_names, &heuristic, err);
+    if (!s)
+        s = mc_spec_real(spec, "beta", 2.0, 0.0, 100.0, &p->beta, err);
+    if (!s)
+        s = mc_spec_real(spec, "alpha", 0.1, 0.0, 1.0, &p->alpha, err);
+    if (!s)
+        s = mc_spec_words(spec, "techniques", &names, &p->n_techniques, err);
+    if (!s)
+        s = mc_spec_real_list(spec, "fractions", 0.0, 1.0, &p->fractions, &p->n_fractions, err);
+    if (s)
+        return s;
+    for (int h = 0; heuristic_names[h]; h++)
+        if (!strcmp(heuristic, heuristic_names[h]))
+            p->heuristic = (mc_mis_heuristic)h;
+    if (p->n_techniques > MC_MAX_TECHNIQUES)
+        return mc_error_set(err, MC_EUSAGE, "spec '%s': at most %d techniques", spec->text,
+                            MC_MAX_TECHNIQUES);
+    if (p->n_techniques) {
+        p->techniques = calloc(p->n_techniques, sizeof *p->techniques);
+        for (size_t i = 0; i < p->n_techniques; i++)
+            p->techniques[i] = strdup(names[i]);
+    }
+    if (p->n_fractions) {
+        double total = 0.0;
+        for (size_t i = 0; i < p->n_fractions; i++)
+            total += p->fractions[i];
+        if (fabs(total - 1.0) > 1e-9)
+            return mc_error_set(err, MC_EUSAGE, "spec '%s': fractions sum to %g, not 1",
+                                spec->text, total);
+        if (p->n_techniques && p->n_fractions != p->n_techniques)
+            return mc_error_set(err, MC_EUSAGE,
+                                "spec '%s': %zu fractions for %zu techniques", spec->text,
+                                p->n_fractions, p->n_techniques);
+    }
+    mc_strbuf sb = {0};
+    mc_strbuf_printf(&sb, "mis:heuristic=%s", heuristic);
+    if (p->heuristic == MC_MIS_POWER) {
+        mc_strbuf_printf(&sb, ",beta=");
+        mc_strbuf_real(&sb, p->beta);
+    }
+    if (p->heuristic == MC_MIS_CUTOFF) {
+        mc_strbuf_printf(&sb, ",alpha=");
+        mc_strbuf_real(&sb, p->alpha);
+    }
+    if (p->n_techniques) {
+        mc_strbuf_printf(&sb, ",techniques=[");
+        for (size_t i = 0; i < p->n_techniques; i++)
+            mc_strbuf_printf(&sb, "%s%s", i ? "," : "", p->techniques[i]);
+        mc_strbuf_printf(&sb, "]");
+    }
+    if (p->n_fractions) {
+        mc_strbuf_printf(&sb, ",fractions=");
+        mc_strbuf_reals(&sb, p->fractions, p->n_fractions, false);
+    }
+    est->canonical = mc_strbuf_take(&sb);
+    return MC_OK;
+}
+
+static void mis_destroy(mc_estimator *est)
+{
+    mis_params *p = est->params;
+    if (!p)
+        return;
+    for (size_t i = 0; i < p->n_techniques; i++)
+        free(p->techniques[i]);
+    free(p->techniques);
+    free(p->fractions);
+    free(p);
+}
+
+static mc_status mis_bind(const mc_estimator *est, const mc_integrand *ig, mc_plan **plan,
+                          char *why, size_t why_size)
+{
+    const mis_params *p = est->params;
+    mis_plan tmp = {.heuristic = p->heuristic, .beta = p->beta, .alpha = p->alpha};
+    if (p->n_techniques) {
+        for (size_t i = 0; i < p->n_techniques; i++) {
+            int t = mc_resolve_technique(ig, p->techniques[i], why, why_size);
+            if (t < 0)
+                return MC_EUSAGE;
+            tmp.technique[tmp.count++] = t;
+        }
+    } else if (ig->n_mis_default >= 2) {
+        for (int i = 0; i < ig->n_mis_default; i++)
+            tmp.technique[tmp.count++] = ig->mis_default[i];
+    } else if (ig->n_techniques >= 2) {
+        for (int i = 0; i < ig->n_techniques; i++)
+            tmp.technique[tmp.count++] = i;
+    }
+    if (tmp.count < 2) {
+        snprintf(why, why_size, "MIS needs two techniques");
+        return MC_OK;
+    }
+    if (p->n_fractions && (int)p->n_fractions != tmp.count) {
+        snprintf(why, why_size, "%zu fractions for %d techniques", p->n_fractions, tmp.count);
+        return MC_EUSAGE;
+    }
+    for (int i = 0; i < tmp.count; i++)
+        tmp.fraction[i] = p->n_fractions ? p->fractions[i] : 1.0 / tmp.count;
+
+    mc_strbuf sb = {0};
+    mc_strbuf_printf(&sb, "mis:heuristic=%s", heuristic_names[p->heuristic]);
+    if (p->heuristic == MC_MIS_POWER) {
+        mc_strbuf_printf(&sb, ",beta=");
+        mc_strbuf_real(&sb, p->beta);
+    }
+    if (p->heuristic == MC_MIS_CUTOFF) {
+        mc_strbuf_printf(&sb, ",alpha=");
+        mc_strbuf_real(&sb, p->alpha);
+    }
+    mc_strbuf_printf(&sb, ",techniques=[");
+    for (int i = 0; i < tmp.count; i++)
+        mc_strbuf_printf(&sb, "%s%s", i ? "," : "", ig->techniques[tmp.technique[i]].name);
+    mc_strbuf_printf(&sb, "],fractions=");
+    mc_strbuf_reals(&sb, tmp.fraction, (size_t)tmp.count, false);
+    mis_plan *pl = (mis_plan *)mc_plan_alloc(sizeof *pl, sb.data);
+    mc_strbuf_free(&sb);
+    tmp.base = pl->base;
+    *pl = tmp;
+    *plan = &pl->base;
+    return MC_OK;
+}
+
+/* Sum over count samples of technique slot i of w_i f / p_i, the samples' x,
+ * pdf and f already in the scratch buffers; ctx is NULL or the context. */
+static double weighted_sum(const mis_plan *pl, const mc_integrand *ig, const void *ctx, int i,
+                           const size_t *n_i, size_t count, double (*pdfs)[MC_BATCH],
+                           mc_run *run)
+{
+    mc_scratch *s = run->scratch;
+    for (int k = 0; k < pl->count; k++)
+        if (k != i)
+            ig->techniques[pl->technique[k]].pdf(ig, ctx, s->x, count, pdfs[k], &run->counters);
+    double sum = 0.0;
+    for (size_t j = 0; j < count; j++) {
+        double p_i = s->pdf[j];
+        if (!(p_i > 0) || s->f[j] == 0.0)
+            continue; /* no 0/0: a sample the technique could not make is 0 */
+        double q[MC_MAX_TECHNIQUES];
+        for (int k = 0; k < pl->count; k++)
+            q[k] = (double)n_i[k] * (k == i ? p_i : pdfs[k][j]);
+        double value = mc_mis_weight(pl->heuristic, q, pl->count, i, pl->beta, pl->alpha) *
+                       s->f[j] / p_i;
+        run->counters.nonfinite += !isfinite(value);
+        sum += value;
+    }
+    return sum;
+}
+
+static double mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run)
+{
+    const mis_plan *pl = (const mis_plan *)plan;
+    mc_scratch *s = run->scratch;
+    mc_counters *c = &run->counters;
+    size_t n_i[MC_MAX_TECHNIQUES];
+    double pdfs[MC_MAX_TECHNIQUES][MC_BATCH];
+    mc_mis_allocate(n, pl->fraction, pl->count, n_i);
+
+    double estimate = 0.0, term_sum = 0.0;
+    for (int i = 0; i < pl->count; i++) {
+        const mc_technique *tech = &ig->techniques[pl->technique[i]];
+        double sum = 0.0;
+        if (ig->d_outer == 0) {
+            for (size_t start = 0; start < n_i[i]; start += MC_BATCH) {
+                size_t count = n_i[i] - start < MC_BATCH ? n_i[i] - start : MC_BATCH;
+                mc_rng_fill(&run->rng, s->u, count * (size_t)tech->dim_u);
+                c->evals += count;
+                c->dims += count * (uint64_t)tech->dim_u;
+                tech->sample(ig, NULL, s->u, count, s->x, s->pdf, c);
+                ig->eval(ig, NULL, s->x, count, s->f, c);
+                sum += weighted_sum(pl, ig, NULL, i, n_i, count, pdfs, run);
+            }
+        } else {
+            double u[MC_MAX_DIM_OUTER + MC_MAX_DIM_U];
+            size_t dims = (size_t)(ig->d_outer + tech->dim_u);
+            for (size_t j = 0; j < n_i[i]; j++) {
+                mc_rng_fill(&run->rng, u, dims);
+                c->evals++;
+                c->outer++;
+                c->dims += dims;
+                mc_outer_result r = ig->outer(ig, u, s->ctx, c);
+                term_sum += r.term;
+                if (r.inner_zero)
+                    continue;
+                tech->sample(ig, s->ctx, u + ig->d_outer, 1, s->x, s->pdf, c);
+                ig->eval(ig, s->ctx, s->x, 1, s->f, c);
+                sum += weighted_sum(pl, ig, s->ctx, i, n_i, 1, pdfs, run);
+            }
+        }
+        if (n_i[i] > 0)
+            estimate += sum / (double)n_i[i];
+    }
+    return estimate + term_sum / (double)n;
+}
+
+const mc_estimator_type mc_estimator_mis = {
+    .name = "mis",
+    .summary = "multiple importance sampling: balance, power, maximum or cutoff weights",
+    .params = mis_params_doc,
+    .create = mis_create,
+    .bind = mis_bind,
+    .estimate = mis_estimate,
+    .destroy = mis_destroy,
+};

@@ -1,0 +1,17 @@
+/* registry.c: every estimator. Adding one: a file in estimators/ defining an
+ * mc_estimator_type, a line in estimators.h and a line below. */
+#include "estimators/estimators.h"
+
+const mc_estimator_type *const mc_estimator_types[] = {
+    &mc_estimator_uniform,
+    &mc_estimator_importance,
+    &mc_estimator_stratified,
+    &mc_estimator_splitting,
+    &mc_estimator_roulette,
+    &mc_estimator_mis,
+    NULL,
+};
+
+const char *const mc_estimators_default[] = {
+    "uniform", "importance", "stratified", "splitting", "roulette", "mis", NULL,
+};

@@ -1,0 +1,182 @@
+/* roulette.c: Russian roulette on the expensive factor (lecture, "Improving
+ * Efficiency: Russian Roulette"; Arvo and Kirk 1990). For f = c v with v in
+ * [0, 1] costly (a shadow ray): evaluate the cheap weight w = c/p, continue with
+ * probability q = min(1, |w| / threshold), and if continued, evaluate v and
+ * weight by 1/q:  E[F] = q (c v / p) / q + (1 - q) 0 = E[f/p].
+ *
+ * threshold = tau * mean |c/p| over a 32-sample pilot drawn, like every roulette
+ * decision, from the replicate's auxiliary stream (run->rng_aux), so tau is
+ * relative to the integrand's scale and the sample stream is the one the plain
+ * estimator sees: with tau = 0 nothing is ever terminated and the estimate is
+ * bit for bit the importance (or uniform) estimate with the same technique. The
+ * pilot costs 32 cheap evaluations per replicate, counted in the time columns. */
+#include "estimators/estimator.h"
+#include "estimators/one_sample.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { PILOT_SAMPLES = 32 };
+
+typedef struct roulette_params {
+    double tau;
+    char *technique; /* NULL: the preferred technique */
+} roulette_params;
+
+typedef struct roulette_plan {
+    mc_plan base;
+    double tau;
+    int technique;
+} roulette_plan;
+
+static const mc_param roulette_params_doc[] = {
+    {"tau", "real", "0.5", "threshold relative to the pilot's mean |c/p|; 0 never terminates"},
+    {"technique", "name", "preferred", "the technique of the samples"},
+    {NULL, NULL, NULL, NULL},
+};
+
+static mc_status roulette_create(const mc_spec *spec, mc_estimator *est, mc_error *err)
+{
+    double tau;
+    const char *technique;
+    mc_status s = mc_spec_real(spec, "tau", 0.5, 0.0, 1e300, &tau, err);
+    if (!s)
+        s = mc_spec_word(spec, "technique", NULL, NULL, &technique, err);
+    if (s)
+        return s;
+    roulette_params *p = calloc(1, sizeof *p);
+    p->tau = tau;
+    p->technique = technique ? strdup(technique) : NULL;
+    est->params = p;
+    mc_strbuf sb = {0};
+    mc_strbuf_printf(&sb, "roulette:tau=");
+    mc_strbuf_real(&sb, tau);
+    if (technique)
+        mc_strbuf_printf(&sb, ",technique=%s", technique);
+    est->canonical = mc_strbuf_take(&sb);
+    return MC_OK;
+}
+
+static void roulette_destroy(mc_estimator *est)
+{
+    roulette_params *p = est->params;
+    if (p)
+        free(p->technique);
+    free(p);
+}
+
+static mc_status roulette_bind(const mc_estimator *est, const mc_integrand *ig, mc_plan **plan,
+                               char *why, size_t why_size)
+{
+    const roulette_params *p = est->params;
+    int t = mc_resolve_technique(ig, p->technique, why, why_size);
+    if (t < 0)
+        return MC_EUSAGE;
+    if (!ig->eval_cheap || !ig->eval_visibility) {
+        snprintf(why, why_size, "no c*v factorization");
+        return MC_OK;
+    }
+    mc_strbuf sb = {0};
+    mc_strbuf_printf(&sb, "roulette:tau=");
+    mc_strbuf_real(&sb, p->tau);
+    mc_strbuf_printf(&sb, ",technique=%s", ig->techniques[t].name);
+    roulette_plan *pl = (roulette_plan *)mc_plan_alloc(sizeof *pl, sb.data);
+    mc_strbuf_free(&sb);
+    pl->tau = p->tau;
+    pl->technique = t;
+    *plan = &pl->base;
+    return MC_OK;
+}
+
+/* One sample at primary numbers u: fixes the context, samples x and returns the
+ * cheap weight c/p (0 when p is 0 or the inner integral is 0); *term gets the
+ * outer term, *x_out and *c_out the point and c for the visibility stage. */
+static double cheap_weight(const mc_integrand *ig, int t, const double *u, mc_run *run,
+                           double *term, double *x_out, double *c_out, double *pdf_out)
+{
+    const mc_technique *tech = &ig->techniques[t];
+    mc_scratch *s = run->scratch;
+    mc_counters *c = &run->counters;
+    const double *u_inner = u;
+    *term = 0.0;
+    void *ctx = NULL;
+    if (ig->d_outer > 0) {
+        c->outer++;
+        ctx = s->ctx;
+        mc_outer_result r = ig->outer(ig, u, ctx, c);
+        *term = r.term;
+        if (r.inner_zero) {
+            *c_out = 0.0;
+            *pdf_out = 0.0;
+            return 0.0;
+        }
+        u_inner = u + ig->d_outer;
+    }
+    if (tech->identity) {
+        memcpy(x_out, u_inner, (size_t)ig->dim_x * sizeof *x_out);
+        *pdf_out = 1.0 / ig->measure;
+    } else {
+        tech->sample(ig, ctx, u_inner, 1, x_out, pdf_out, c);
+    }
+    ig->eval_cheap(ig, ctx, x_out, 1, c_out, c);
+    return *pdf_out > 0 ? *c_out / *pdf_out : 0.0;
+}
+
+static double roulette_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
+                                mc_run *run)
+{
+    const roulette_plan *pl = (const roulette_plan *)plan;
+    const mc_technique *tech = &ig->techniques[pl->technique];
+    mc_scratch *s = run->scratch;
+    mc_counters *c = &run->counters;
+    size_t dims = (size_t)mc_one_sample_dims(ig, pl->technique);
+    double *x = s->x;
+    double u[MC_MAX_DIM_U + MC_MAX_DIM_OUTER];
+
+    double threshold = 0.0; /* 0: never terminate */
+    if (pl->tau > 0) {
+        double pilot = 0.0;
+        for (int i = 0; i < PILOT_SAMPLES; i++) {
+            double term, cv, pdf;
+            mc_rng_fill(&run->rng_aux, u, dims);
+            pilot += fabs(cheap_weight(ig, pl->technique, u, run, &term, x, &cv, &pdf));
+        }
+        threshold = pl->tau * pilot / PILOT_SAMPLES;
+    }
+
+    double sum = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double term, cv, pdf;
+        mc_rng_fill(&run->rng, u, dims);
+        c->evals++;
+        c->dims += dims;
+        double w = cheap_weight(ig, pl->technique, u, run, &term, x, &cv, &pdf);
+        double value = term;
+        if (w != 0.0) {
+            double q = threshold > 0 ? fmin(1.0, fabs(w) / threshold) : 1.0;
+            if (q >= 1.0 || mc_rng_double(&run->rng_aux) < q) {
+                c->visibility++;
+                double f = cv * ig->eval_visibility(ig, ig->d_outer ? s->ctx : NULL, x, c);
+                /* The same arithmetic as the plain estimator (one_sample.c), so
+                 * that q = 1 reproduces it exactly. */
+                double fp = tech->identity && ig->d_outer == 0 ? f * ig->measure : f / pdf;
+                value += q < 1.0 ? fp / q : fp;
+            }
+        }
+        sum += value;
+        c->nonfinite += !isfinite(value);
+    }
+    return sum / (double)n;
+}
+
+const mc_estimator_type mc_estimator_roulette = {
+    .name = "roulette",
+    .summary = "evaluate c, continue to the costly v with probability min(1, |c/p|/threshold)",
+    .params = roulette_params_doc,
+    .create = roulette_create,
+    .bind = roulette_bind,
+    .estimate = roulette_estimate,
+    .destroy = roulette_destroy,
+};

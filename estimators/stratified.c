@@ -1,0 +1,116 @@
+/* stratified.c: jittered stratified sampling over all primary dimensions
+ * (lecture, "Stratified Sampling"; Mitchell 1996). The unit cube of the
+ * d = d_outer + dim_u primary numbers is cut into a grid of n cells,
+ * k_1 x ... x k_d = n, one jittered sample per cell; the estimate is the mean of
+ * the n one-sample values. Each cell has volume 1/n, so the estimate is unbiased,
+ * and its variance is the sum of the within-cell variances: O(n^-(1+2/d)) for
+ * smooth f, O(n^-(1+1/d)) across a discontinuity.
+ *
+ * The grid: when n = k^d it is the classic k^d jitter; otherwise the prime
+ * factors of n are dealt, largest first, to the axis with the fewest cells so
+ * far (n = 32, d = 2 gives 8 x 4). This fallback keeps exactly n strata of equal
+ * volume for every n (a prime n stratifies one axis only), where a Latin
+ * hypercube would stratify each axis but not their products. */
+#include "estimators/estimator.h"
+#include "estimators/estimators.h"
+#include "estimators/one_sample.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct stratified_plan {
+    mc_plan base;
+    int technique;
+} stratified_plan;
+
+static const mc_param stratified_params_doc[] = {
+    {"technique", "name", "uniform", "the technique whose primary numbers are stratified"},
+    {NULL, NULL, NULL, NULL},
+};
+
+static mc_status stratified_create(const mc_spec *spec, mc_estimator *est, mc_error *err)
+{
+    return mc_technique_key_create(spec, est, "stratified", err);
+}
+
+static mc_status stratified_bind(const mc_estimator *est, const mc_integrand *ig, mc_plan **plan,
+                                 char *why, size_t why_size)
+{
+    const char *technique = est->params;
+    int t = technique ? mc_resolve_technique(ig, technique, why, why_size) : 0;
+    if (t < 0)
+        return MC_EUSAGE;
+    char canonical[256];
+    snprintf(canonical, sizeof canonical, "stratified:technique=%s", ig->techniques[t].name);
+    stratified_plan *pl = (stratified_plan *)mc_plan_alloc(sizeof *pl, canonical);
+    pl->technique = t;
+    *plan = &pl->base;
+    return MC_OK;
+}
+
+/* Cells per axis: the prime factors of n dealt largest first to the axis with
+ * the fewest cells (ties: the lowest axis). */
+void mc_stratified_grid(size_t n, int d, size_t *cells)
+{
+    size_t primes[64];
+    int count = 0;
+    for (size_t q = 2; q * q <= n; q++)
+        while (n % q == 0) {
+            primes[count++] = q;
+            n /= q;
+        }
+    if (n > 1)
+        primes[count++] = n;
+    for (int a = 0; a < d; a++)
+        cells[a] = 1;
+    for (int i = count - 1; i >= 0; i--) { /* primes[] ascends: deal from the top */
+        int best = 0;
+        for (int a = 1; a < d; a++)
+            if (cells[a] < cells[best])
+                best = a;
+        cells[best] *= primes[i];
+    }
+}
+
+static double stratified_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
+                                  mc_run *run)
+{
+    const stratified_plan *pl = (const stratified_plan *)plan;
+    int d = mc_one_sample_dims(ig, pl->technique);
+    size_t cells[MC_MAX_DIM_U + MC_MAX_DIM_OUTER];
+    double inv_cells[MC_MAX_DIM_U + MC_MAX_DIM_OUTER];
+    mc_stratified_grid(n, d, cells);
+    for (int a = 0; a < d; a++)
+        inv_cells[a] = 1.0 / (double)cells[a];
+
+    double *u = run->scratch->u;
+    double sum = 0.0;
+    for (size_t start = 0; start < n; start += MC_BATCH) {
+        size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
+        mc_rng_fill(&run->rng, u, count * (size_t)d);
+        for (size_t i = 0; i < count; i++) {
+            size_t cell = start + i; /* mixed-radix digits of the cell index */
+            for (int a = 0; a < d; a++) {
+                size_t digit = cell % cells[a];
+                cell /= cells[a];
+                double v = ((double)digit + u[i * (size_t)d + (size_t)a]) * inv_cells[a];
+                /* (digit + u) / k rounds to 1.0 for the top cell when u is
+                 * 1 - 2^-53; keep the number strictly inside [0, 1). */
+                u[i * (size_t)d + (size_t)a] = v < 1.0 ? v : 0x1.fffffffffffffp-1;
+            }
+        }
+        const double *values = mc_one_sample_batch(ig, pl->technique, u, count, run);
+        sum += mc_sum_values(values, count, &run->counters);
+    }
+    return sum / (double)n;
+}
+
+const mc_estimator_type mc_estimator_stratified = {
+    .name = "stratified",
+    .summary = "jittered strata over all primary dimensions (n cells, balanced grid)",
+    .params = stratified_params_doc,
+    .create = stratified_create,
+    .bind = stratified_bind,
+    .estimate = stratified_estimate,
+};

@@ -1,0 +1,36 @@
+/* uniform.c: the basic Monte Carlo estimator, (measure / n) sum f(x_i) with
+ * x_i uniform over the domain (technique 0); lecture, "Review: Basic MC
+ * Estimator". For a nested integrand each evaluation gets its own outer sample. */
+#include "estimators/estimator.h"
+#include "estimators/one_sample.h"
+
+#include <string.h>
+
+static const mc_param uniform_params[] = {{NULL, NULL, NULL, NULL}};
+
+static mc_status uniform_create(const mc_spec *spec, mc_estimator *est, mc_error *err)
+{
+    est->canonical = strdup("uniform");
+    return MC_OK;
+}
+
+static mc_status uniform_bind(const mc_estimator *est, const mc_integrand *ig, mc_plan **plan,
+                              char *why, size_t why_size)
+{
+    *plan = mc_plan_alloc(sizeof(mc_plan), "uniform");
+    return MC_OK;
+}
+
+static double uniform_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run)
+{
+    return mc_estimate_independent(ig, 0, n, run);
+}
+
+const mc_estimator_type mc_estimator_uniform = {
+    .name = "uniform",
+    .summary = "x uniform over the domain (technique 0): the basic estimator",
+    .params = uniform_params,
+    .create = uniform_create,
+    .bind = uniform_bind,
+    .estimate = uniform_estimate,
+};

@@ -1,0 +1,6 @@
+lib_sources += files(
+  'integrand.c',
+  'registry.c',
+)
+subdir('analytic')
+subdir('pixel')

@@ -1,0 +1,52 @@
+project('mcvar', 'c',
+  version: '0.1.0',
+  license: 'MIT',
+  meson_version: '>= 0.63',
+  default_options: ['c_std=c17', 'warning_level=3', 'buildtype=debugoptimized', 'b_ndebug=if-release'])
+
+cc = meson.get_compiler('c')
+
+warnings = cc.get_supported_arguments([
+  '-Wshadow', '-Wstrict-prototypes', '-Wmissing-prototypes', '-Wpointer-arith',
+  '-Wformat=2', '-Wvla', '-Wundef', '-Wno-unused-parameter',
+])
+add_project_arguments(warnings, '-D_POSIX_C_SOURCE=200809L', '-D_DEFAULT_SOURCE', language: 'c')
+# The version report.md and `mcvar check` print (reports/report_md.c).
+add_project_arguments('-DMC_VERSION="' + meson.project_version() + '"', language: 'c')
+
+m_dep = cc.find_library('m')
+gsl_dep = dependency('gsl', required: true,
+  not_found_message: 'GSL is required (Debian: apt-get install libgsl-dev)')
+omp_dep = dependency('openmp', required: get_option('openmp'))
+
+embree_dep = dependency('embree', version: '>=3.0', method: 'cmake', required: false)
+if not embree_dep.found()
+  embree_dep = cc.find_library('embree3', has_headers: ['embree3/rtcore.h'], required: true)
+endif
+png_dep = dependency('libpng', required: true,
+  not_found_message: 'libpng is required for PNG previews (Debian: apt-get install libpng-dev)')
+exr_dep = dependency('OpenEXR', version: '>=3.1', required: true,
+  not_found_message: 'OpenEXR 3 (its C API, OpenEXRCore) is required (Debian: apt-get install libopenexr-dev)')
+
+lib_sources = []
+inc = include_directories('.')
+
+subdir('core')
+subdir('integrands')
+subdir('estimators')
+subdir('reports')
+lib_sources += files('bench/driver.c', 'bench/cli.c')
+
+mcvar_lib = static_library('mcvar', lib_sources,
+  include_directories: inc,
+  dependencies: [m_dep, gsl_dep, omp_dep, embree_dep, exr_dep, png_dep])
+mcvar_dep = declare_dependency(link_with: mcvar_lib, include_directories: inc,
+  dependencies: [m_dep, gsl_dep, omp_dep, embree_dep, exr_dep, png_dep])
+
+subdir('bench')
+subdir('tests')
+
+summary({
+  'OpenMP': omp_dep.found(),
+  'gnuplot (plots)': find_program('gnuplot', required: false).found(),
+}, section: 'mcvar')

@@ -1,0 +1,44 @@
+/* row.h: one cell's results, the unit every report reads.
+ *
+ * A row is what the driver measured for (integrand, estimator, n): the columns
+ * of sweep.csv in DESIGN.md's order (reports/csv.c writes and reads them; the
+ * README documents each). Nothing in reports/ runs an estimator: rows flow one
+ * way, from bench/ to the writers. */
+#ifndef MC_ROW_H
+#define MC_ROW_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+typedef struct mc_row {
+    char *integrand;       /* canonical spec */
+    char *estimator;       /* canonical spec */
+    int dim;
+    uint64_t n;
+    uint64_t replicates;   /* M */
+    uint64_t seed;
+    double reference;      /* NaN when none is known */
+    double mean;
+    double bias;           /* mean - reference */
+    double bias_stderr;    /* sqrt(S^2 / M) (and the reference's stderr, in quadrature) */
+    double bias_t;         /* bias / bias_stderr */
+    double variance;       /* S^2 of the M replicate estimates */
+    double variance_lo, variance_hi; /* 95% chi-square interval, M - 1 dof */
+    double per_sample_variance;      /* n * variance */
+    double rmse;           /* sqrt(bias^2 + variance) */
+    double rel_rmse;       /* rmse / |reference| */
+    double ns_per_sample;  /* timing: thread CPU ns per inner evaluation */
+    double efficiency;     /* timing: 1 / (variance * seconds per estimate) */
+    double time_to_1pct_s; /* timing: seconds to a relative RMSE of 1% */
+    uint64_t nonfinite;    /* NaN/Inf sample values */
+    int threads;           /* timing: threads used */
+    /* Columns after the design's: diagnostics. */
+    double kurtosis;       /* sample excess kurtosis of the replicate estimates */
+    double max_weight;     /* largest |Y_j - mean| / sum |Y_i - mean|, in [0, 1] */
+    bool variance_unreliable; /* the variance diagnostic fired (README: "Diagnostics") */
+    uint64_t rays_camera, rays_shadow, rays_brdf;
+} mc_row;
+
+void mc_row_free(mc_row *row);
+
+#endif

@@ -1,0 +1,196 @@
+/* test_core.c: the generator, the accumulator and the spec parser.
+ *
+ * - xoshiro256+ from state {1,2,3,4} gives the outputs of the authors'
+ *   reference implementation (as published in rand_xoshiro's test suite), and
+ *   SplitMix64 from 1477776061723855037 those of splitmix64.c.
+ * - Doubles are 53-bit multiples of 2^-53 in [0, 1): the largest is 1 - 2^-53.
+ * - Cancellation (Chan, Golub, LeVeque 1983): 1e7 values of mean 1e8 and spread
+ *   1. Welford with Chan's merge, over several splits, matches a compensated
+ *   two-pass variance to 1e-8 relative; the naive E[x^2] - E[x]^2 is off by
+ *   orders of magnitude (printed, and asserted to be off by > 1e-3).
+ * - Specs: the grammar, canonical reals, and errors that name key and column. */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/rng.h"
+#include "core/spec.h"
+#include "core/stats.h"
+#include "tests/check.h"
+
+static void test_reference_outputs(void)
+{
+    mc_rng r = {{1, 2, 3, 4}};
+    const uint64_t expected[] = {5ull,
+                                 211106232532999ull,
+                                 211106635186183ull,
+                                 9223759065350669058ull,
+                                 9250833439874351877ull,
+                                 13862484359527728515ull,
+                                 2346507365006083650ull,
+                                 1168864526675804870ull,
+                                 34095955243042024ull,
+                                 3466914240207415127ull};
+    bool same = true;
+    for (int i = 0; i < 10; i++)
+        same = same && mc_rng_next(&r) == expected[i];
+    check(same, "xoshiro256+ from {1,2,3,4} matches the reference outputs");
+
+    uint64_t sm = 1477776061723855037ull;
+    const uint64_t sm_expected[] = {1985237415132408290ull, 2979275885539914483ull,
+                                    13511426838097143398ull, 8488337342461049707ull,
+                                    15141737807933549159ull};
+    same = true;
+    for (int i = 0; i < 5; i++)
+        same = same && mc_splitmix64(&sm) == sm_expected[i];
+    check(same, "SplitMix64 from 1477776061723855037 matches the reference outputs");
+
+    mc_rng top = {{UINT64_MAX, 0, 0, 0}}; /* first output s0 + s3 = 2^64 - 1 */
+    double u = mc_rng_double(&top);
+    check(u == 1.0 - 0x1.0p-53, "the largest double is 1 - 2^-53 (got %.17g)", u);
+
+    mc_rng a, b;
+    mc_rng_for_replicate(&a, 7, "poly:k=2|uniform|16", 3, MC_STREAM_SAMPLES);
+    mc_rng_for_replicate(&b, 7, "poly:k=2|uniform|16", 3, MC_STREAM_SAMPLES);
+    bool equal = mc_rng_next(&a) == mc_rng_next(&b);
+    mc_rng_for_replicate(&b, 7, "poly:k=2|uniform|16", 4, MC_STREAM_SAMPLES);
+    bool differs = mc_rng_next(&a) != mc_rng_next(&b);
+    mc_rng_for_replicate(&b, 7, "poly:k=2|uniform|16", 3, MC_STREAM_ROULETTE);
+    differs = differs && mc_rng_next(&a) != mc_rng_next(&b);
+    check(equal && differs, "replicate seeding is a function of (seed, cell, index, stream)");
+}
+
+/* Kahan-compensated two-pass variance: the reference for the cancellation case. */
+static double two_pass_variance(const double *x, size_t n)
+{
+    double sum = 0, c = 0;
+    for (size_t i = 0; i < n; i++) {
+        double y = x[i] - c, t = sum + y;
+        c = (t - sum) - y;
+        sum = t;
+    }
+    double mean = sum / (double)n;
+    double s2 = 0;
+    c = 0;
+    for (size_t i = 0; i < n; i++) {
+        double d = x[i] - mean;
+        double y = d * d - c, t = s2 + y;
+        c = (t - s2) - y;
+        s2 = t;
+    }
+    return s2 / (double)(n - 1);
+}
+
+static void test_cancellation(void)
+{
+    const size_t n = 10000000;
+    double *x = malloc(n * sizeof *x);
+    mc_rng r;
+    mc_rng_seed(&r, 12345);
+    for (size_t i = 0; i < n; i++)
+        x[i] = 1e8 + (mc_rng_double(&r) - 0.5) * sqrt(12.0); /* spread 1 */
+    double reference = two_pass_variance(x, n);
+
+    double naive_sum = 0, naive_sq = 0;
+    for (size_t i = 0; i < n; i++) {
+        naive_sum += x[i];
+        naive_sq += x[i] * x[i];
+    }
+    double naive = (naive_sq - naive_sum * naive_sum / (double)n) / (double)(n - 1);
+
+    const size_t splits[] = {1, 2, 7, 64, 1000};
+    for (size_t s = 0; s < sizeof splits / sizeof splits[0]; s++) {
+        mc_accum total = {0};
+        size_t chunk = (n + splits[s] - 1) / splits[s];
+        for (size_t start = 0; start < n; start += chunk) {
+            mc_accum part = {0};
+            for (size_t i = start; i < n && i < start + chunk; i++)
+                mc_accum_add(&part, x[i]);
+            mc_accum_merge(&total, &part);
+        }
+        double v = mc_accum_variance(&total);
+        check(fabs(v - reference) <= 1e-8 * reference,
+              "Welford + Chan merge over %zu parts: %.12g vs two-pass %.12g (rel %.2g)",
+              splits[s], v, reference, fabs(v - reference) / reference);
+    }
+    check(fabs(naive - reference) > 1e-3 * reference,
+          "the naive E[x^2]-E[x]^2 is off: %.6g vs %.6g (rel %.2g), as documented", naive,
+          reference, fabs(naive - reference) / reference);
+    free(x);
+}
+
+static void test_spec(void)
+{
+    mc_spec spec;
+    mc_error err = {{0}};
+    mc_status s = mc_spec_parse("genz-gaussian:d=4,a=[5,5,2,2],u=0.5", &spec, &err);
+    double a[4], u[4];
+    long d = 0;
+    if (!s)
+        s = mc_spec_int(&spec, "d", 2, 1, 10, &d, &err);
+    if (!s)
+        s = mc_spec_reals(&spec, "a", 4, 1, 0, 100, a, &err);
+    if (!s)
+        s = mc_spec_reals(&spec, "u", 4, 0, 0, 1, u, &err);
+    check(!s && d == 4 && a[0] == 5 && a[3] == 2 && u[2] == 0.5,
+          "vector and broadcast scalar parameters parse (%s)", s ? err.msg : "");
+    mc_spec_free(&spec);
+
+    struct {
+        const char *text, *expect;
+    } bad[] = {
+        {"poly:k", "expected '='"},
+        {"poly:k=", "has no value"},
+        {"poly:k=2,k=3", "given twice"},
+        {"poly:a=[1,2", "expected ',' or ']'"},
+        {":k=2", "empty name"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        s = mc_spec_parse(bad[i].text, &spec, &err);
+        check(s == MC_EUSAGE && strstr(err.msg, bad[i].expect),
+              "bad spec '%s' is refused: %s", bad[i].text, s ? err.msg : "(accepted)");
+        mc_spec_free(&spec);
+    }
+    const mc_param params[] = {{"k", "int", "2", ""}, {NULL, NULL, NULL, NULL}};
+    mc_spec_parse("poly:k=2,q=1", &spec, &err);
+    s = mc_spec_check_keys(&spec, params, "integrand 'poly'", &err);
+    check(s == MC_EUSAGE && strstr(err.msg, "unknown key 'q'") && strstr(err.msg, ":10:"),
+          "an unknown key is named with its column: %s", err.msg);
+    mc_spec_free(&spec);
+    mc_spec_parse("poly:k=nan", &spec, &err);
+    long k;
+    s = mc_spec_int(&spec, "k", 2, 0, 64, &k, &err);
+    check(s == MC_EUSAGE, "a non-number is refused: %s", err.msg);
+    mc_spec_free(&spec);
+    mc_spec_parse("x:t=inf", &spec, &err);
+    double t;
+    s = mc_spec_real(&spec, "t", 0, -1e300, 1e300, &t, &err);
+    check(s == MC_EUSAGE, "inf is refused: %s", err.msg);
+    mc_spec_free(&spec);
+
+    char buf[40];
+    mc_format_real(buf, sizeof buf, 0.1);
+    check(!strcmp(buf, "0.1"), "canonical reals are shortest round-trip (0.1 -> %s)", buf);
+    mc_format_real(buf, sizeof buf, 1.0 / 3.0);
+    check(strtod(buf, NULL) == 1.0 / 3.0, "1/3 round-trips (%s)", buf);
+}
+
+static void test_quantiles(void)
+{
+    double q = mc_chi2_quantile(0.95, 10);
+    check(fabs(q - 18.307038053275146) < 1e-9, "chi2 0.95 quantile, 10 dof = %.12g", q);
+    double t = mc_student_t_quantile(0.975, 20);
+    check(fabs(t - 2.0859634472658648) < 1e-9, "t 0.975 quantile, 20 dof = %.12g", t);
+    double sidak = mc_sidak(0.05, 10);
+    check(fabs(1 - pow(1 - sidak, 10) - 0.05) < 1e-12, "Sidak level over 10 tests: %.6g", sidak);
+}
+
+int main(void)
+{
+    test_reference_outputs();
+    test_cancellation();
+    test_spec();
+    test_quantiles();
+    return check_summary();
+}

@@ -1,0 +1,377 @@
+/* test_estimators.c: every estimator against theory on the analytic suite.
+ *
+ * 1. Unbiasedness: for every applicable (integrand, estimator) cell of the
+ *    default suite at n = 16 and n = 1000 (a non-square n, the stratified
+ *    fallback grid), the t statistic of the M = 256 replicate estimates about
+ *    the exact integral, two-sided at alpha = 1e-3 with a Sidak correction over
+ *    all cells. inverse-power is left out: its variance is infinite under
+ *    uniform sampling, so no t-test applies (tests/test_stability covers it).
+ * 2. Exact variance: uniform and importance have Var = (E_p[(f/p)^2] - I^2)/n.
+ *    With M = 400 replicates at n = 1024 (replicate means close to normal),
+ *    (M-1) S^2 / Var ~ chi2(M-1); two-sided, alpha = 1e-3, Sidak over the cells.
+ * 3. Stratified slopes: jittered sampling has Var ~ n^-(1 + 2/d) for smooth f
+ *    and n^-(1 + 1/d) across a discontinuity (Mitchell 1996). A least-squares fit
+ *    of log S^2 on log n over n = 16..4096 (squares, so the grid is k x k) must be
+ *    within 0.2 of -2 on the smooth 2-D integrands and of -1.5 on `disk`.
+ * 4. MIS (Veach 1997, thm. 9.2): on broad-narrow the balance heuristic obeys
+ *    V_bal <= V_best + (1/min n_i - 1/n) I^2: the lower end of the 99.9%
+ *    chi-square interval of V_bal must not exceed the bound (exact V_best from
+ *    the closed forms); and it beats each technique alone: the upper end of the
+ *    interval is below each single technique's exact variance.
+ * 5. Roulette that never terminates (tau = 0) reproduces the plain importance
+ *    estimate bit for bit from the same generator state.
+ * 6. Determinism: every column but the timing ones is identical with 1 and 2
+ *    threads.
+ * 7. MIS weights: they sum to 1; a zero pdf gets weight 0 with no 0/0; an
+ *    infinite (delta) pdf takes all the weight under the power heuristic. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bench/driver.h"
+#include "core/stats.h"
+#include "estimators/estimators.h"
+#include "estimators/mis.h"
+#include "tests/check.h"
+
+static mc_integrand *make_integrand(const char *spec)
+{
+    mc_integrand *ig;
+    mc_error err;
+    if (mc_integrand_create(spec, &ig, &err)) {
+        check(false, "integrand %s builds: %s", spec, err.msg);
+        return NULL;
+    }
+    return ig;
+}
+
+/* Bind estimator spec to ig: the plan, or NULL when it does not apply. */
+static mc_plan *bind(const mc_estimator *est, const mc_integrand *ig)
+{
+    mc_plan *plan;
+    char why[256];
+    if (mc_estimator_bind(est, ig, &plan, why, sizeof why)) {
+        check(false, "%s binds to %s: %s", est->canonical, ig->canonical, why);
+        return NULL;
+    }
+    return plan;
+}
+
+static mc_estimator *make_estimator(const char *spec)
+{
+    mc_estimator *est;
+    mc_error err;
+    if (mc_estimator_create(spec, &est, &err)) {
+        check(false, "estimator %s builds: %s", spec, err.msg);
+        return NULL;
+    }
+    return est;
+}
+
+/* Run a cell and hand back its row (caller frees). */
+static bool run(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan, uint64_t n,
+                uint64_t m, int threads, mc_row *row)
+{
+    mc_cell_options opt = {.n = n, .replicates = m, .seed = 20261212, .threads = threads};
+    mc_error err;
+    if (mc_run_cell(ig, est, plan, &opt, row, &err)) {
+        check(false, "cell runs: %s", err.msg);
+        return false;
+    }
+    return true;
+}
+
+static void test_unbiased(void)
+{
+    const uint64_t ns[] = {16, 1000};
+    const uint64_t m = 256;
+    size_t cells = 0;
+    /* Count the cells first: the Sidak level depends on their number. */
+    for (int pass = 0; pass < 2; pass++) {
+        double level = pass ? mc_sidak(1e-3, (double)cells) : 0;
+        for (const char *const *is = mc_suite_default; *is; is++) {
+            if (!strncmp(*is, "inverse-power", 13))
+                continue;
+            mc_integrand *ig = make_integrand(*is);
+            for (const char *const *es = mc_estimators_default; ig && *es; es++) {
+                mc_estimator *est = make_estimator(*es);
+                mc_plan *plan = est ? bind(est, ig) : NULL;
+                for (size_t k = 0; plan && k < 2; k++) {
+                    if (!pass) {
+                        cells++;
+                        continue;
+                    }
+                    mc_row row;
+                    if (!run(ig, est, plan, ns[k], m, 2, &row))
+                        continue;
+                    double p = mc_student_t_two_sided(row.bias_t, (double)(m - 1));
+                    check(p > level && row.nonfinite == 0,
+                          "unbiased: %s %s n=%llu: mean %.10g ref %.10g t=%.3f p=%.3g (level %.2g)",
+                          row.integrand, row.estimator, (unsigned long long)ns[k], row.mean,
+                          row.reference, row.bias_t, p, level);
+                    mc_row_free(&row);
+                }
+                mc_estimator_free_plan(plan);
+                mc_estimator_free(est);
+            }
+            mc_integrand_free(ig);
+        }
+    }
+}
+
+static void test_exact_variance(void)
+{
+    const uint64_t n = 1024, m = 400;
+    size_t cells = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        double level = pass ? mc_sidak(1e-3, (double)cells) : 0;
+        for (const char *const *is = mc_suite_default; *is; is++) {
+            mc_integrand *ig = make_integrand(*is);
+            for (int t = 0; ig && t < ig->n_techniques; t++) {
+                double m2 = ig->techniques[t].second_moment;
+                if (!isfinite(m2) || !ig->has_reference)
+                    continue;
+                if (!pass) {
+                    cells++;
+                    continue;
+                }
+                char spec[128];
+                snprintf(spec, sizeof spec, t ? "importance:technique=%s" : "uniform",
+                         ig->techniques[t].name);
+                mc_estimator *est = make_estimator(spec);
+                mc_plan *plan = est ? bind(est, ig) : NULL;
+                mc_row row;
+                if (plan && run(ig, est, plan, n, m, 2, &row)) {
+                    double expected = (m2 - ig->reference * ig->reference) / (double)n;
+                    double stat = (double)(m - 1) * row.variance / expected;
+                    double upper = mc_chi2_upper(stat, (double)(m - 1));
+                    double p = 2 * fmin(upper, 1 - upper);
+                    check(p > level, "variance: %s %s: S^2 %.6g theory %.6g ratio %.3f p=%.3g",
+                          row.integrand, row.estimator, row.variance, expected,
+                          row.variance / expected, p);
+                    mc_row_free(&row);
+                }
+                mc_estimator_free_plan(plan);
+                mc_estimator_free(est);
+            }
+            mc_integrand_free(ig);
+        }
+    }
+}
+
+/* Least-squares slope of y on x. */
+static double slope(const double *x, const double *y, size_t k)
+{
+    double mx = 0, my = 0;
+    for (size_t i = 0; i < k; i++) {
+        mx += x[i] / (double)k;
+        my += y[i] / (double)k;
+    }
+    double sxy = 0, sxx = 0;
+    for (size_t i = 0; i < k; i++) {
+        sxy += (x[i] - mx) * (y[i] - my);
+        sxx += (x[i] - mx) * (x[i] - mx);
+    }
+    return sxy / sxx;
+}
+
+static void test_stratified_slopes(void)
+{
+    const char *const smooth[] = {"genz-gaussian:d=2", "genz-oscillatory:d=2",
+                                  "genz-product-peak:d=2", "genz-corner-peak:d=2",
+                                  "genz-continuous:d=2"};
+    typedef struct slope_case {
+        const char *spec;
+        double expected;
+    } slope_case;
+    slope_case cases[8];
+    size_t count = 0;
+    for (size_t i = 0; i < sizeof smooth / sizeof smooth[0]; i++)
+        cases[count++] = (slope_case){smooth[i], -2.0};
+    cases[count++] = (slope_case){"disk", -1.5};
+    mc_estimator *est = make_estimator("stratified");
+    for (size_t c = 0; est && c < count; c++) {
+        mc_integrand *ig = make_integrand(cases[c].spec);
+        mc_plan *plan = ig ? bind(est, ig) : NULL;
+        double lx[5], ly[5];
+        size_t k = 0;
+        for (uint64_t n = 16; plan && n <= 4096; n *= 4) {
+            mc_row row;
+            if (!run(ig, est, plan, n, 128, 2, &row))
+                break;
+            lx[k] = log((double)n);
+            ly[k++] = log(row.variance);
+            mc_row_free(&row);
+        }
+        if (k == 5) {
+            double s = slope(lx, ly, k);
+            check(fabs(s - cases[c].expected) <= 0.2,
+                  "stratified slope on %s: %.3f (theory %.2f, tolerance 0.2)", ig->canonical, s,
+                  cases[c].expected);
+        }
+        mc_estimator_free_plan(plan);
+        mc_integrand_free(ig);
+    }
+    mc_estimator_free(est);
+}
+
+static void test_mis_bound(void)
+{
+    mc_integrand *ig = make_integrand("broad-narrow");
+    mc_estimator *est = make_estimator("mis:heuristic=balance");
+    mc_plan *plan = ig && est ? bind(est, ig) : NULL;
+    if (!plan) {
+        check(false, "mis applies to broad-narrow");
+        mc_estimator_free(est);
+        mc_integrand_free(ig);
+        return;
+    }
+    const uint64_t n = 256, m = 2000;
+    mc_row row;
+    if (run(ig, est, plan, n, m, 2, &row)) {
+        double I = ig->reference, best = INFINITY;
+        double single[MC_MAX_TECHNIQUES];
+        int count = ig->n_mis_default;
+        for (int i = 0; i < count; i++) {
+            const mc_technique *t = &ig->techniques[ig->mis_default[i]];
+            single[i] = (t->second_moment - I * I) / (double)n;
+            best = fmin(best, single[i]);
+        }
+        /* Equal fractions: min n_i = n / count. */
+        double bound = best + ((double)count / (double)n - 1.0 / (double)n) * I * I;
+        double lo, hi;
+        mc_variance_interval(row.variance, (double)m, 1e-3, &lo, &hi);
+        check(lo <= bound, "Veach's bound: V_balance in [%.6g, %.6g], bound %.6g", lo, hi, bound);
+        for (int i = 0; i < count; i++)
+            check(hi < single[i], "MIS beats %s alone: V_balance <= %.6g < %.6g",
+                  ig->techniques[ig->mis_default[i]].name, hi, single[i]);
+        mc_row_free(&row);
+    }
+    mc_estimator_free_plan(plan);
+    mc_estimator_free(est);
+    mc_integrand_free(ig);
+}
+
+static void test_roulette_identity(void)
+{
+    mc_integrand *ig = make_integrand("occluders");
+    mc_estimator *roulette = make_estimator("roulette:tau=0");
+    mc_estimator *plain = make_estimator("importance:technique=uniform");
+    mc_plan *pr = ig && roulette ? bind(roulette, ig) : NULL;
+    mc_plan *pp = ig && plain ? bind(plain, ig) : NULL;
+    if (pr && pp) {
+        bool same = true;
+        for (uint64_t rep = 0; rep < 16; rep++) {
+            mc_run a = {0}, b = {0};
+            a.scratch = mc_scratch_alloc(ig);
+            b.scratch = mc_scratch_alloc(ig);
+            mc_rng_for_replicate(&a.rng, 9, "same", rep, MC_STREAM_SAMPLES);
+            b.rng = a.rng;
+            mc_rng_for_replicate(&a.rng_aux, 9, "same", rep, MC_STREAM_ROULETTE);
+            double x = roulette->type->estimate(pr, ig, 777, &a);
+            double y = plain->type->estimate(pp, ig, 777, &b);
+            same = same && x == y;
+            mc_scratch_free(a.scratch);
+            mc_scratch_free(b.scratch);
+        }
+        check(same, "roulette with tau = 0 equals importance:technique=uniform bit for bit");
+    } else {
+        check(false, "roulette and importance apply to occluders");
+    }
+    mc_estimator_free_plan(pr);
+    mc_estimator_free_plan(pp);
+    mc_estimator_free(roulette);
+    mc_estimator_free(plain);
+    mc_integrand_free(ig);
+}
+
+static bool rows_equal_but_timing(const mc_row *a, const mc_row *b)
+{
+    return !strcmp(a->integrand, b->integrand) && !strcmp(a->estimator, b->estimator) &&
+           !memcmp(&a->mean, &b->mean, sizeof a->mean) &&
+           !memcmp(&a->variance, &b->variance, sizeof a->variance) &&
+           !memcmp(&a->kurtosis, &b->kurtosis, sizeof a->kurtosis) &&
+           a->nonfinite == b->nonfinite && a->variance_unreliable == b->variance_unreliable;
+}
+
+static void test_determinism(void)
+{
+    bool all_same = true;
+    size_t cells = 0;
+    for (const char *const *is = mc_suite_quick; *is; is++) {
+        mc_integrand *ig = make_integrand(*is);
+        for (const char *const *es = mc_estimators_default; ig && *es; es++) {
+            mc_estimator *est = make_estimator(*es);
+            mc_plan *plan = est ? bind(est, ig) : NULL;
+            mc_row r1, r2;
+            if (plan && run(ig, est, plan, 100, 17, 1, &r1)) {
+                if (run(ig, est, plan, 100, 17, 2, &r2)) {
+                    all_same = all_same && rows_equal_but_timing(&r1, &r2);
+                    cells++;
+                    mc_row_free(&r2);
+                }
+                mc_row_free(&r1);
+            }
+            mc_estimator_free_plan(plan);
+            mc_estimator_free(est);
+        }
+        mc_integrand_free(ig);
+    }
+    check(all_same && cells > 0, "%zu cells: 1 and 2 threads give identical results", cells);
+}
+
+static void test_mis_weights(void)
+{
+    const mc_mis_heuristic hs[] = {MC_MIS_BALANCE, MC_MIS_POWER, MC_MIS_MAXIMUM, MC_MIS_CUTOFF};
+    const double qs[][3] = {{1, 2, 3}, {1e-300, 1e300, 1}, {0, 5, 5}, {7, 0, 0}};
+    bool sums = true;
+    for (size_t h = 0; h < 4; h++)
+        for (size_t k = 0; k < 4; k++) {
+            double total = 0;
+            for (int i = 0; i < 3; i++) {
+                double w = mc_mis_weight(hs[h], qs[k], 3, i, 2.0, 0.1);
+                sums = sums && isfinite(w) && w >= 0;
+                total += w;
+            }
+            sums = sums && fabs(total - 1) < 1e-12;
+        }
+    check(sums, "MIS weights are finite, non-negative and sum to 1 (huge and zero q included)");
+    double q0[] = {0, 3};
+    check(mc_mis_weight(MC_MIS_BALANCE, q0, 2, 0, 2, 0.1) == 0,
+          "balance heuristic: a technique with pdf 0 gets weight 0 (no 0/0)");
+    double qinf[] = {INFINITY, 2};
+    double w0 = mc_mis_weight(MC_MIS_POWER, qinf, 2, 0, 2, 0.1);
+    double w1 = mc_mis_weight(MC_MIS_POWER, qinf, 2, 1, 2, 0.1);
+    check(w0 == 1 && w1 == 0, "power heuristic with an infinite (delta) pdf: weights %g, %g", w0,
+          w1);
+    size_t n_i[3];
+    const double fr[] = {0.5, 0.25, 0.25};
+    mc_mis_allocate(7, fr, 3, n_i);
+    check(n_i[0] + n_i[1] + n_i[2] == 7 && n_i[0] >= 3,
+          "allocation of n = 7 by [0.5,0.25,0.25]: %zu %zu %zu", n_i[0], n_i[1], n_i[2]);
+}
+
+static void test_grid(void)
+{
+    size_t cells[3];
+    mc_stratified_grid(32, 2, cells);
+    bool ok = cells[0] * cells[1] == 32 && cells[0] == 8 && cells[1] == 4;
+    mc_stratified_grid(4096, 2, cells);
+    ok = ok && cells[0] == 64 && cells[1] == 64;
+    mc_stratified_grid(97, 3, cells);
+    ok = ok && cells[0] * cells[1] * cells[2] == 97;
+    check(ok, "stratified grids: 32 -> 8x4, 4096 -> 64x64, 97 (prime) -> 97x1x1");
+}
+
+int main(void)
+{
+    test_grid();
+    test_mis_weights();
+    test_roulette_identity();
+    test_determinism();
+    test_unbiased();
+    test_exact_variance();
+    test_stratified_slopes();
+    test_mis_bound();
+    return check_summary();
+}
