@@ -339,6 +339,10 @@ mc_status mc_spec_real_list(const mc_spec *spec, const char *key, double lo, dou
 void mc_format_real(char *buf, size_t size, double x)
 {
     assert(size >= 32);
+    if (x == floor(x) && fabs(x) < 1e15) { /* integers without an exponent: 20, not 2e+01 */
+        snprintf(buf, size, "%.0f", x);
+        return;
+    }
     for (int prec = 1; prec <= 17; prec++) {
         snprintf(buf, size, "%.*g", prec, x);
         if (strtod(buf, NULL) == x)

@@ -146,27 +146,33 @@ static double roulette_estimate(const mc_plan *plan, const mc_integrand *ig, siz
         threshold = pl->tau * pilot / PILOT_SAMPLES;
     }
 
+    /* Summed in batches of MC_BATCH, in the order of one_sample.c. */
     double sum = 0.0;
-    for (size_t i = 0; i < n; i++) {
-        double term, cv, pdf;
-        mc_rng_fill(&run->rng, u, dims);
-        c->evals++;
-        c->dims += dims;
-        double w = cheap_weight(ig, pl->technique, u, run, &term, x, &cv, &pdf);
-        double value = term;
-        if (w != 0.0) {
-            double q = threshold > 0 ? fmin(1.0, fabs(w) / threshold) : 1.0;
-            if (q >= 1.0 || mc_rng_double(&run->rng_aux) < q) {
-                c->visibility++;
-                double f = cv * ig->eval_visibility(ig, ig->d_outer ? s->ctx : NULL, x, c);
-                /* The same arithmetic as the plain estimator (one_sample.c), so
-                 * that q = 1 reproduces it exactly. */
-                double fp = tech->identity && ig->d_outer == 0 ? f * ig->measure : f / pdf;
-                value += q < 1.0 ? fp / q : fp;
+    for (size_t start = 0; start < n; start += MC_BATCH) {
+        size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
+        double batch = 0.0;
+        for (size_t i = 0; i < count; i++) {
+            double term, cv, pdf;
+            mc_rng_fill(&run->rng, u, dims);
+            c->evals++;
+            c->dims += dims;
+            double w = cheap_weight(ig, pl->technique, u, run, &term, x, &cv, &pdf);
+            double value = term;
+            if (w != 0.0) {
+                double q = threshold > 0 ? fmin(1.0, fabs(w) / threshold) : 1.0;
+                if (q >= 1.0 || mc_rng_double(&run->rng_aux) < q) {
+                    c->visibility++;
+                    double f = cv * ig->eval_visibility(ig, ig->d_outer ? s->ctx : NULL, x, c);
+                    /* The same arithmetic as the plain estimator (one_sample.c), so
+                     * that q = 1 reproduces it exactly. */
+                    double fp = tech->identity && ig->d_outer == 0 ? f * ig->measure : f / pdf;
+                    value += q < 1.0 ? fp / q : fp;
+                }
             }
+            batch += value;
+            c->nonfinite += !isfinite(value);
         }
-        sum += value;
-        c->nonfinite += !isfinite(value);
+        sum += batch;
     }
     return sum / (double)n;
 }

@@ -1,5 +1,5 @@
 /* integrand.c: building integrands from specs, and helpers shared by families. */
-#include "integrand.h"
+#include "integrands/integrand.h"
 
 #include <math.h>
 #include <stdio.h>

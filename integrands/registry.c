@@ -1,7 +1,7 @@
 /* registry.c: every integrand family, and the built-in suites.
  * Adding a family: one file in integrands/analytic/ (or pixel/) that defines an
  * mc_integrand_type, and one line in mc_integrand_types below. */
-#include "integrand.h"
+#include "integrands/integrand.h"
 
 #include "integrands/analytic/analytic.h"
 #include "integrands/pixel/pixel.h"

@@ -300,7 +300,7 @@ mc_status mc_csv_parse(const char *path, const char *text, size_t len, mc_row **
                                       path, line, col, c, CSV_COLUMNS);
                 break;
             }
-            char *field;
+            char *field = NULL;
             status = read_field(&r, &field, &eol, err);
             if (status)
                 break;

@@ -104,7 +104,11 @@ static void test_unbiased(void)
                     mc_row row;
                     if (!run(ig, est, plan, ns[k], m, 2, &row))
                         continue;
-                    double p = mc_student_t_two_sided(row.bias_t, (double)(m - 1));
+                    /* A zero-variance estimator (exact importance sampling) has
+                     * only rounding left: then the mean must equal I to 1e-12. */
+                    bool exact = row.variance <= 1e-24 * row.reference * row.reference;
+                    double p = exact ? (fabs(row.bias) <= 1e-12 * fabs(row.reference))
+                                     : mc_student_t_two_sided(row.bias_t, (double)(m - 1));
                     check(p > level && row.nonfinite == 0,
                           "unbiased: %s %s n=%llu: mean %.10g ref %.10g t=%.3f p=%.3g (level %.2g)",
                           row.integrand, row.estimator, (unsigned long long)ns[k], row.mean,
@@ -143,6 +147,15 @@ static void test_exact_variance(void)
                 mc_row row;
                 if (plan && run(ig, est, plan, n, m, 2, &row)) {
                     double expected = (m2 - ig->reference * ig->reference) / (double)n;
+                    if (expected <= 1e-24 * m2) { /* exact importance sampling */
+                        check(row.variance <= 1e-24 * m2,
+                              "variance: %s %s: zero in theory, S^2 = %.3g", row.integrand,
+                              row.estimator, row.variance);
+                        mc_row_free(&row);
+                        mc_estimator_free_plan(plan);
+                        mc_estimator_free(est);
+                        continue;
+                    }
                     double stat = (double)(m - 1) * row.variance / expected;
                     double upper = mc_chi2_upper(stat, (double)(m - 1));
                     double p = 2 * fmin(upper, 1 - upper);
@@ -255,7 +268,7 @@ static void test_mis_bound(void)
 static void test_roulette_identity(void)
 {
     mc_integrand *ig = make_integrand("occluders");
-    mc_estimator *roulette = make_estimator("roulette:tau=0");
+    mc_estimator *roulette = make_estimator("roulette:tau=0,technique=uniform");
     mc_estimator *plain = make_estimator("importance:technique=uniform");
     mc_plan *pr = ig && roulette ? bind(roulette, ig) : NULL;
     mc_plan *pp = ig && plain ? bind(plain, ig) : NULL;
