@@ -13,6 +13,7 @@
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -51,10 +52,13 @@ static void sweep_args_free(sweep_args *a)
     free(a->ns);
 }
 
-static int usage_error(const char *fmt, const char *what)
+__attribute__((format(printf, 1, 2))) static int usage_error(const char *fmt, ...)
 {
+    va_list ap;
+    va_start(ap, fmt);
     fprintf(stderr, "mcvar sweep: ");
-    fprintf(stderr, fmt, what);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
     fprintf(stderr, "\n(usage: mcvar sweep [-i SPEC]... [-e SPEC]... [-n LIST|A..B] [-m M] "
                     "[-s SEED] [-t THREADS] [-o DIR] [--quick] | --resume DIR)\n");
     return MC_EUSAGE;
@@ -82,7 +86,7 @@ static int parse_sweep_args(int argc, char **argv, sweep_args *a, const char **r
             continue;
         }
         if (!strcmp(arg, "-h") || !strcmp(arg, "--help"))
-            return usage_error("%s", "help");
+            return usage_error("help");
         if (strcmp(arg, "-i") && strcmp(arg, "-e") && strcmp(arg, "-n") && strcmp(arg, "-m") &&
             strcmp(arg, "-s") && strcmp(arg, "-t") && strcmp(arg, "-o") && strcmp(arg, "--resume"))
             return usage_error("unknown option '%s'", arg);
@@ -465,12 +469,12 @@ int mc_cmd_sweep(int argc, char **argv)
     }
     if (argc != 3) {
         sweep_args_free(&a);
-        return usage_error("%s", "--resume DIR takes no other options: it reruns the sweep's own");
+        return usage_error("--resume DIR takes no other options: it reruns the sweep's own");
     }
     sweep_args_free(&a);
     mc_error err;
     char *args_path = path_join(resume_dir, "sweep.args");
-    int saved_argc;
+    int saved_argc = 0;
     char **saved_argv = NULL, *storage = NULL;
     status = read_args(args_path, &saved_argc, &saved_argv, &storage, &err);
     free(args_path);

@@ -21,8 +21,9 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
         if (tech->identity) {
             /* x = u, p = 1 / measure: skip the copy. */
             ig->eval(ig, NULL, u, count, values, c);
-            for (size_t i = 0; i < count; i++)
-                values[i] *= ig->measure;
+            if (ig->measure != 1.0)
+                for (size_t i = 0; i < count; i++)
+                    values[i] *= ig->measure;
             return values;
         }
         tech->sample(ig, NULL, u, count, s->x, s->pdf, c);
@@ -52,12 +53,26 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
 
 double mc_sum_values(const double *values, size_t count, mc_counters *counters)
 {
-    double sum = 0.0;
+    /* Four partial sums: the additions overlap instead of waiting on each
+     * other (a single chain costs one add latency per sample), and the error
+     * grows more slowly than with one running sum. */
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
     uint64_t nonfinite = 0;
-    for (size_t i = 0; i < count; i++) {
-        sum += values[i];
-        nonfinite += !isfinite(values[i]);
+    size_t i = 0;
+    for (; i + 4 <= count; i += 4) {
+        s0 += values[i];
+        s1 += values[i + 1];
+        s2 += values[i + 2];
+        s3 += values[i + 3];
     }
+    for (; i < count; i++)
+        s0 += values[i];
+    double sum = (s0 + s1) + (s2 + s3);
+    /* A NaN or an infinity among the values makes the sum non-finite, so the
+     * values need a second look only then (a finite sum can also overflow). */
+    if (!isfinite(sum))
+        for (i = 0; i < count; i++)
+            nonfinite += !isfinite(values[i]);
     counters->nonfinite += nonfinite;
     return sum;
 }

@@ -146,11 +146,11 @@ static double roulette_estimate(const mc_plan *plan, const mc_integrand *ig, siz
         threshold = pl->tau * pilot / PILOT_SAMPLES;
     }
 
-    /* Summed in batches of MC_BATCH, in the order of one_sample.c. */
+    /* Values go through mc_sum_values in batches of MC_BATCH, the order of the
+     * plain estimator (one_sample.c). */
     double sum = 0.0;
     for (size_t start = 0; start < n; start += MC_BATCH) {
         size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
-        double batch = 0.0;
         for (size_t i = 0; i < count; i++) {
             double term, cv, pdf;
             mc_rng_fill(&run->rng, u, dims);
@@ -169,10 +169,9 @@ static double roulette_estimate(const mc_plan *plan, const mc_integrand *ig, siz
                     value += q < 1.0 ? fp / q : fp;
                 }
             }
-            batch += value;
-            c->nonfinite += !isfinite(value);
+            s->f[i] = value;
         }
-        sum += batch;
+        sum += mc_sum_values(s->f, count, c);
     }
     return sum / (double)n;
 }
