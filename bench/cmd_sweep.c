@@ -42,7 +42,7 @@ typedef struct sweep_args {
     int threads;
     const char *dir;
     bool quick;
-    bool explicit_pairs; /* -i or -e given: report each pair that does not apply */
+    bool explicit_pairs; /* -e given: report each pair that does not apply */
 } sweep_args;
 
 static void sweep_args_free(sweep_args *a)
@@ -121,7 +121,7 @@ static int parse_sweep_args(int argc, char **argv, sweep_args *a, const char **r
             *resume_dir = value;
         }
     }
-    a->explicit_pairs = a->n_integrands || a->n_estimators;
+    a->explicit_pairs = a->n_estimators > 0;
     if (!a->n_integrands) {
         const char *const *suite = a->quick ? mc_suite_quick : mc_suite_default;
         for (; *suite; suite++) {

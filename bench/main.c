@@ -16,6 +16,11 @@ static const command commands[] = {
      "[--quick] | --resume DIR"},
     {"list", mc_cmd_list, "list [estimators|integrands|scenes|warps]"},
     {"warp", mc_cmd_warp, "warp SPEC -n N [-s SEED] [--samples FILE.csv] [--image FILE.png]"},
+    {"render", mc_cmd_render, "render SCENE [-e SPEC] [--spp N] [-m M] [-s SEED] [-t THREADS] [-o DIR]"},
+    {"reference", mc_cmd_reference, "reference SCENE [--spp N] -o FILE.exr"},
+    {"info", mc_cmd_info, "info SCENE"},
+    {"check", mc_cmd_check, "check --bounds FILE [SWEEP.csv]"},
+    {"bounds", mc_cmd_bounds, "bounds SWEEP.csv --headroom X -o FILE"},
     {NULL, NULL, NULL},
 };
 
