@@ -4,8 +4,9 @@
  *
  * Conventions
  * - Directions are unit vectors; solid-angle pdfs are per steradian.
- * - Functions "about an axis" take a unit axis and build the frame with
- *   mc_onb_from_normal (Duff et al. 2017), so any axis (including -z) works.
+ * - Warps are about +z; mc_to_axis and mc_from_axis turn them to any unit axis
+ *   through mc_onb_from_normal (Duff et al. 2017), so any axis (including -z)
+ *   works.
  * - Every pdf is 0 outside the warp's support, never NaN or Inf, except the
  *   lecture's naive hemisphere whose solid-angle pdf 1/(pi^2 sin theta) diverges
  *   at the pole by nature (it returns +Inf only at sin theta == 0 exactly).
@@ -34,7 +35,7 @@ typedef struct mc_vec2 {
 /* Orthonormal basis (t, b, n) from a unit normal n, no singularity (Duff et al.). */
 void mc_onb_from_normal(mc_vec3 n, mc_vec3 *t, mc_vec3 *b);
 
-/* Hemispheres about +z (use the _axis forms for any other axis). */
+/* Hemispheres about +z (mc_to_axis / mc_from_axis below turn them to any axis). */
 /* The lecture's naive map: theta = pi/2 u0, phi = 2 pi u1. pdf in solid angle
  * 1 / (pi^2 sin theta). */
 mc_vec3 mc_sample_hemisphere_naive(mc_vec2 u);
@@ -88,7 +89,9 @@ mc_vec2 mc_sample_disk_rejection(double (*next)(void *state), void *state, unsig
 double mc_disk_pdf(mc_vec2 p);
 
 /* Uniform by area on triangle (a, b, c) (pbrt-v4's area-preserving map) and on
- * the parallelogram p0 + s e1 + t e2; pdf = 1 / area (0 for a degenerate shape). */
+ * the parallelogram p0 + s e1 + t e2; pdf = 1 / area (a degenerate shape, of
+ * area 0, has no density: callers reject it). The inverses take the point's
+ * coordinates in the shape's plane. */
 mc_vec3 mc_sample_triangle(mc_vec2 u, mc_vec3 a, mc_vec3 b, mc_vec3 c);
 mc_vec2 mc_invert_triangle(mc_vec3 p, mc_vec3 a, mc_vec3 b, mc_vec3 c);
 double mc_triangle_area(mc_vec3 a, mc_vec3 b, mc_vec3 c);
@@ -126,14 +129,15 @@ double mc_area_to_solid_angle_pdf(double pdf_area, double dist2, double cos_ligh
  * (which accepts NULL and an emptied d). Output pointers may be NULL. */
 typedef struct mc_distribution1d {
     size_t n;
-    double *func; /* n, the (non-negative) weights */
+    double *func; /* n, the weights (all 1 when every weight was 0) */
     double *cdf;  /* n + 1 */
     double integral;
 } mc_distribution1d;
 int mc_distribution1d_init(mc_distribution1d *d, const double *weights, size_t n);
 void mc_distribution1d_free(mc_distribution1d *d);
-/* Continuous sample in [0,1) with its pdf; *bin gets the bin. The discrete form
- * returns the bin with its pmf and the rest of u, rescaled to [0, 1). */
+/* Continuous sample in [0,1) with its pdf; *bin gets the bin, and the sample
+ * lies in [bin/n, (bin+1)/n) exactly, so its pdf is that bin's. The discrete
+ * form returns the bin with its pmf and the rest of u, rescaled to [0, 1). */
 double mc_distribution1d_sample(const mc_distribution1d *d, double u, double *pdf, size_t *bin);
 size_t mc_distribution1d_sample_discrete(const mc_distribution1d *d, double u, double *pmf,
                                          double *u_remapped);
