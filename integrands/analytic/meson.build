@@ -1,0 +1,17 @@
+lib_sources += files(
+  'analytic_common.c',
+  'poly.c',
+  'genz_oscillatory.c',
+  'genz_product_peak.c',
+  'genz_corner_peak.c',
+  'genz_gaussian.c',
+  'genz_continuous.c',
+  'genz_discontinuous.c',
+  'disk.c',
+  'separable.c',
+  'cos_power.c',
+  'phong.c',
+  'broad_narrow.c',
+  'occluders.c',
+  'inverse_power.c',
+)
