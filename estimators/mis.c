@@ -120,13 +120,14 @@ static mc_status mis_create(const mc_spec *spec, mc_estimator *est, mc_error *er
     mis_params *p = calloc(1, sizeof *p);
     est->params = p;
     char *const *names;
+    size_t n_names = 0;
     mc_status s = mc_spec_word(spec, "heuristic", "balance", heuristic_names, &heuristic, err);
     if (!s)
         s = mc_spec_real(spec, "beta", 2.0, 0.0, 100.0, &p->beta, err);
     if (!s)
         s = mc_spec_real(spec, "alpha", 0.1, 0.0, 1.0, &p->alpha, err);
     if (!s)
-        s = mc_spec_words(spec, "techniques", &names, &p->n_techniques, err);
+        s = mc_spec_words(spec, "techniques", &names, &n_names, err);
     if (!s)
         s = mc_spec_real_list(spec, "fractions", 0.0, 1.0, &p->fractions, &p->n_fractions, err);
     if (s)
@@ -134,13 +135,13 @@ static mc_status mis_create(const mc_spec *spec, mc_estimator *est, mc_error *er
     for (int h = 0; heuristic_names[h]; h++)
         if (!strcmp(heuristic, heuristic_names[h]))
             p->heuristic = (mc_mis_heuristic)h;
-    if (p->n_techniques > MC_MAX_TECHNIQUES)
+    if (n_names > MC_MAX_TECHNIQUES)
         return mc_error_set(err, MC_EUSAGE, "spec '%s': at most %d techniques", spec->text,
                             MC_MAX_TECHNIQUES);
-    if (p->n_techniques) {
-        p->techniques = calloc(p->n_techniques, sizeof *p->techniques);
-        for (size_t i = 0; i < p->n_techniques; i++)
-            p->techniques[i] = strdup(names[i]);
+    if (n_names) { /* n_techniques counts only names already copied: destroy frees them */
+        p->techniques = calloc(n_names, sizeof *p->techniques);
+        for (; p->n_techniques < n_names; p->n_techniques++)
+            p->techniques[p->n_techniques] = strdup(names[p->n_techniques]);
     }
     if (p->n_fractions) {
         double total = 0.0;

@@ -136,11 +136,14 @@ static double bump_ratio(const bump *i, const bump *j)
            delta * (1.0 / (wj2 + t0 * t0) - 1.0 / (wj2 + t1 * t1));
 }
 
+/* re + i im for finite parts (CMPLX is not in every compiler's complex.h). */
+static double complex complex_of(double re, double im) { return re + im * I; }
+
 /* X = int_0^1 h_a h_b. */
 static double bump_cross(const bump *a, const bump *b)
 {
-    double complex p[4] = {CMPLX(a->c, a->w), CMPLX(a->c, -a->w), CMPLX(b->c, b->w),
-                           CMPLX(b->c, -b->w)};
+    double complex p[4] = {complex_of(a->c, a->w), complex_of(a->c, -a->w), complex_of(b->c, b->w),
+                           complex_of(b->c, -b->w)};
     double complex sum = 0.0;
     for (int k = 0; k < 4; k += 2) {
         double complex q = 1.0;
