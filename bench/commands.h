@@ -10,6 +10,11 @@
 int mc_cmd_sweep(int argc, char **argv);
 int mc_cmd_list(int argc, char **argv);
 int mc_cmd_warp(int argc, char **argv);
+int mc_cmd_check(int argc, char **argv);  /* bench/cmd_check.c */
+int mc_cmd_bounds(int argc, char **argv); /* bench/cmd_bounds.c */
+int mc_cmd_render(int argc, char **argv);    /* bench/cmd_render.c */
+int mc_cmd_reference(int argc, char **argv); /* bench/cmd_reference.c */
+int mc_cmd_info(int argc, char **argv);      /* bench/cmd_info.c */
 
 /* `mcvar list warps`: every warp with its parameters (bench/cmd_warp.c). */
 void mc_list_warps(FILE *out);

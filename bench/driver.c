@@ -96,19 +96,46 @@ static void shape_diagnostics(const double *y, size_t m, double mean, double *ku
     *max_weight = abs_sum > 0 ? abs_max / abs_sum : 0.0;
 }
 
-/* The variance is flagged unreliable when its own relative standard error,
- * estimated from the replicates' kurtosis as sqrt((kappa - (M-3)/(M-1)) / M)
- * (the large-sample variance of S^2, kappa the non-excess kurtosis), exceeds
- * 1/2: then the chi-square interval, which assumes normal replicates, is not to
- * be trusted. Infinite-variance integrands (x^-p, p >= 1/2) and proposals with
- * lighter tails than f trip it, since their kurtosis grows with M. */
-static bool variance_unreliable(double excess_kurtosis, double m)
+/* The variance is flagged unreliable when either of two things says that the
+ * chi-square interval, which assumes normal replicates, is not to be trusted:
+ *
+ * - its own relative standard error, estimated from the replicates' kurtosis as
+ *   sqrt((kappa - (M-3)/(M-1)) / M) (the large-sample variance of S^2, kappa
+ *   the non-excess kurtosis), exceeds 1/2;
+ * - or one replicate is an outlier that normal replicates would give with
+ *   probability below 1e-3: Grubbs' test (Grubbs 1969), G = max |Y_j - mean| / S
+ *   against G_c = ((M-1)/sqrt(M)) sqrt(t^2 / (M - 2 + t^2)), t the upper
+ *   1e-3/(2M) quantile of Student's t with M-2 degrees of freedom.
+ *
+ * The second rule is there because the first cannot see the cases it is meant
+ * for: under infinite variance (x^-p, p >= 1/2) or a proposal with lighter
+ * tails than f, the sample kurtosis is itself dominated by a few replicates
+ * and stays far below its true (infinite) value, so the kurtosis rule fired on
+ * 1 to 24 of 40 seeds of inverse-power (n = 4096, M = 256 to 1024), where the
+ * outlier test fires on 39 or 40 (tests/test_stability.c, cases 15 and 16). On
+ * the default suite at M = 64 the outlier test also flags two small-n cells
+ * (n = 16) whose replicates are strongly skewed, which is true of them too. */
+static bool variance_unreliable(const double *y, size_t m, double mean, double excess_kurtosis)
 {
     if (isnan(excess_kurtosis))
         return false;
+    double dm = (double)m;
     double kappa = excess_kurtosis + 3.0;
-    double rel_var = (kappa - (m - 3.0) / (m - 1.0)) / m;
-    return rel_var > 0.25;
+    double rel_var = (kappa - (dm - 3.0) / (dm - 1.0)) / dm;
+    if (rel_var > 0.25)
+        return true;
+    if (m < 3)
+        return false;
+    double ss = 0.0, largest = 0.0;
+    for (size_t j = 0; j < m; j++) {
+        double d = y[j] - mean;
+        ss += d * d;
+        largest = fmax(largest, fabs(d));
+    }
+    double s = sqrt(ss / (dm - 1.0));
+    double t = mc_student_t_quantile(1.0 - 1e-3 / (2.0 * dm), dm - 2.0);
+    double g_crit = (dm - 1.0) / sqrt(dm) * sqrt(t * t / (dm - 2.0 + t * t));
+    return s > 0 && largest / s > g_crit;
 }
 
 mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
@@ -158,7 +185,7 @@ mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_
     row->nonfinite = counters.nonfinite;
     row->threads = opt->threads;
     shape_diagnostics(y, m, acc.mean, &row->kurtosis, &row->max_weight);
-    row->variance_unreliable = variance_unreliable(row->kurtosis, (double)m);
+    row->variance_unreliable = variance_unreliable(y, m, acc.mean, row->kurtosis);
     row->rays_camera = counters.rays_camera;
     row->rays_shadow = counters.rays_shadow;
     row->rays_brdf = counters.rays_brdf;

@@ -74,7 +74,7 @@ typedef struct mc_shape {
     bool moving;
     /* MC_SHAPE_MESH */
     size_t n_vertices, n_triangles;
-    double *p0, *p1;     /* 3 * n_vertices: positions at start and end time */
+    double *p0, *p1;     /* 3 * n_vertices: positions at start and end time (p1 NULL when static) */
     double *n0;          /* 3 * n_vertices unit shading normals or NULL */
     double *n1;          /* the same at the end pose (moving meshes with normals), or NULL */
     uint32_t *indices;   /* 3 * n_triangles */
