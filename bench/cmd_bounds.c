@@ -1,0 +1,161 @@
+/* cmd_bounds.c: `mcvar bounds SWEEP.csv --headroom X -o FILE [-m M] [-s SEED]
+ * [--orderings] [--ordering-ratio R]`: CI bounds from a large-M baseline sweep.
+ *
+ * Each row of the baseline becomes variance_bound = X * its variance (rows with
+ * zero variance, or whose variance diagnostic fired, are skipped and counted);
+ * -m and -s set the replicates and seed `mcvar check` runs without a sweep
+ * (default 64 and 1, the sweep's defaults). --orderings also states, for every
+ * estimator whose baseline variance is at most R (default 1/2) of uniform's on
+ * the same integrand and n, that its variance stays at most uniform's.
+ *
+ * The headroom must cover the baseline's own error: reports/check.c derives
+ * X >= 1 + 3 sqrt(2 / (M_b - 1) + kurtosis / M_b); rows for which X is smaller
+ * are counted in a warning. */
+#include "bench/commands.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bench/cli.h"
+#include "core/spec.h"
+#include "reports/check.h"
+#include "reports/csv.h"
+
+__attribute__((format(printf, 1, 2))) static int usage(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "mcvar bounds: ");
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "\n(usage: mcvar bounds SWEEP.csv --headroom X -o FILE [-m M] [-s SEED] "
+                    "[--orderings] [--ordering-ratio R])\n");
+    return MC_EUSAGE;
+}
+
+static void format_range(char *buf, size_t size, uint64_t lo, uint64_t hi)
+{
+    if (lo == hi)
+        snprintf(buf, size, "%llu", (unsigned long long)lo);
+    else
+        snprintf(buf, size, "%llu..%llu", (unsigned long long)lo, (unsigned long long)hi);
+}
+
+int mc_cmd_bounds(int argc, char **argv)
+{
+    const char *sweep_path = NULL, *out_path = NULL;
+    mc_bounds_options opt = {.headroom = NAN, .replicates = 64, .seed = 1, .ordering_ratio = 0.5};
+    for (int i = 1; i < argc; i++) {
+        const char *arg = argv[i];
+        if (!strcmp(arg, "--orderings")) {
+            opt.orderings = true;
+            continue;
+        }
+        bool valued = !strcmp(arg, "--headroom") || !strcmp(arg, "-o") || !strcmp(arg, "-m") ||
+                      !strcmp(arg, "-s") || !strcmp(arg, "--ordering-ratio");
+        if (valued && i + 1 >= argc)
+            return usage("option '%s' needs a value", arg);
+        const char *value = valued ? argv[++i] : NULL;
+        if (!strcmp(arg, "--headroom")) {
+            if (!mc_parse_real(value, &opt.headroom) || !(opt.headroom > 0.0))
+                return usage("--headroom needs a factor > 0 (e.g. 1.1), not '%s'", value);
+        } else if (!strcmp(arg, "--ordering-ratio")) {
+            if (!mc_parse_real(value, &opt.ordering_ratio) ||
+                !(opt.ordering_ratio > 0.0 && opt.ordering_ratio <= 1.0))
+                return usage("--ordering-ratio needs a ratio in (0, 1], not '%s'", value);
+        } else if (!strcmp(arg, "-o")) {
+            out_path = value;
+        } else if (!strcmp(arg, "-m")) {
+            if (!mc_cli_parse_u64(value, &opt.replicates) || opt.replicates < 2 ||
+                opt.replicates > 100000000)
+                return usage("-m needs a whole number of replicates from 2 to 1e8, not '%s'",
+                             value);
+        } else if (!strcmp(arg, "-s")) {
+            if (!mc_cli_parse_u64(value, &opt.seed))
+                return usage("-s needs a whole number seed, not '%s'", value);
+        } else if (arg[0] == '-' && arg[1]) {
+            return usage("unknown option '%s'", arg);
+        } else if (!sweep_path) {
+            sweep_path = arg;
+        } else {
+            return usage("one baseline sweep at most (a second one: '%s')", arg);
+        }
+    }
+    if (!sweep_path)
+        return usage("the baseline SWEEP.csv is required");
+    if (isnan(opt.headroom))
+        return usage("--headroom X is required (e.g. 1.1)");
+    if (!out_path)
+        return usage("-o FILE is required");
+
+    mc_error err = {{0}};
+    mc_row *rows = NULL;
+    size_t count = 0, skipped = 0;
+    mc_bounds bounds = {0};
+    mc_status s = mc_csv_read(sweep_path, &rows, &count, &err);
+    if (!s)
+        s = mc_bounds_from_rows(rows, count, &opt, &bounds, &skipped, &err);
+    size_t variance_rows = 0, thin = 0;
+    double needed = 1.0;
+    for (size_t i = 0; i < bounds.count; i++) {
+        const mc_bound *b = &bounds.items[i];
+        if (b->kind != MC_BOUND_VARIANCE)
+            continue;
+        variance_rows++;
+        double mb = (double)b->baseline_replicates, k = b->kurtosis > 0.0 ? b->kurtosis : 0.0;
+        double want = 1.0 + 3.0 * sqrt(2.0 / (mb - 1.0) + k / mb);
+        thin += opt.headroom < want;
+        needed = fmax(needed, want);
+    }
+    if (!s && variance_rows == 0)
+        s = mc_error_set(&err, MC_EUSAGE, "%s: no row with a usable variance", sweep_path);
+    if (!s) {
+        mc_strbuf comment = {0};
+        mc_strbuf_printf(&comment,
+                         "CI bounds for `mcvar check` (format: reports/check.h), written by "
+                         "mcvar %s:\nmcvar",
+                         MC_VERSION);
+        for (int i = 0; i < argc; i++)
+            mc_strbuf_printf(&comment, " %s", argv[i]);
+        uint64_t m_lo = UINT64_MAX, m_hi = 0, s_lo = UINT64_MAX, s_hi = 0;
+        for (size_t i = 0; i < count; i++) {
+            m_lo = rows[i].replicates < m_lo ? rows[i].replicates : m_lo;
+            m_hi = rows[i].replicates > m_hi ? rows[i].replicates : m_hi;
+            s_lo = rows[i].seed < s_lo ? rows[i].seed : s_lo;
+            s_hi = rows[i].seed > s_hi ? rows[i].seed : s_hi;
+        }
+        char m_range[48], s_range[48];
+        format_range(m_range, sizeof m_range, m_lo, m_hi);
+        format_range(s_range, sizeof s_range, s_lo, s_hi);
+        mc_strbuf_printf(&comment,
+                         "\nbaseline: %zu rows with M = %s, seed %s; to regenerate, rerun that "
+                         "sweep (mcvar sweep ... -m M -s SEED -o BASE) and the command above on "
+                         "BASE/sweep.csv.\n"
+                         "variance_bound = %g x the baseline's variance; check runs M = %llu, "
+                         "seed %llu.",
+                         count, m_range, s_range, opt.headroom,
+                         (unsigned long long)opt.replicates, (unsigned long long)opt.seed);
+        s = mc_bounds_write(out_path, &bounds, comment.data, &err);
+        mc_strbuf_free(&comment);
+    }
+    if (s) {
+        fprintf(stderr, "mcvar bounds: %s\n", err.msg);
+    } else {
+        printf("mcvar bounds: wrote %s: %zu variance bounds, %zu orderings; %zu baseline rows "
+               "skipped (zero or unreliable variance)\n",
+               out_path, variance_rows, bounds.count - variance_rows, skipped);
+        if (thin)
+            fprintf(stderr, "mcvar bounds: warning: for %zu bounds the headroom %g is below "
+                            "1 + 3 standard errors of the baseline variance (up to %.3g needed): "
+                            "the false-alarm rate may exceed the stated one; use a larger "
+                            "baseline M or headroom\n",
+                    thin, opt.headroom, needed);
+    }
+    for (size_t i = 0; i < count; i++)
+        mc_row_free(&rows[i]);
+    free(rows);
+    mc_bounds_free(&bounds);
+    return s;
+}

@@ -1,0 +1,920 @@
+/* check.c: the tests of `mcvar check` and the bounds file (check.h).
+ *
+ * Statistical design.
+ *
+ * Tests per bound. Each replicate estimate Y_j is a mean of n samples, so for
+ * moderate n it is close to normal and S^2 of M replicates is close to
+ * sigma^2 chi2_{M-1} / (M-1). Heavy-tailed estimates spread S^2 further:
+ * Var(S^2) = sigma^4 (2 / (M-1) + kappa / M), kappa the excess kurtosis of Y.
+ * The tests match that variance with nu = 2 / (2 / (M-1) + max(kappa, 0) / M)
+ * degrees of freedom (a Satterthwaite-type moment match, Box 1953), with kappa
+ * taken from the large-M baseline (the bounds file's kurtosis column; 0 when
+ * not given, which gives nu = M - 1, the exact normal theory).
+ *  - variance: H0 sigma^2 <= bound. T = nu S^2 / bound fails when
+ *    T > chi2_{1-a}(nu) (one-sided: only a variance above the bound fails).
+ *  - bias (variance rows with a reference): t = bias / bias_stderr with M - 1
+ *    degrees of freedom fails when |t| > t_{1-a/2}(M - 1).
+ *  - ordering "A <= B": F = S_A^2 / S_B^2 fails when F > F_{1-a}(nu_A, nu_B).
+ *    At equality the false-alarm rate is a; when A is truly better, less.
+ *  - nonfinite == 0 for every cell named. This one is not statistical: a NaN
+ *    is a bug, so it fails at once and is not rescued by a re-run.
+ *
+ * The family. The m statistical tests of one check (one per variance row, one
+ * per variance row whose row has a reference, one per ordering) share a
+ * family-wise false-alarm rate alpha (MC_CHECK_ALPHA = 0.01 unless --alpha) by
+ * Sidak's correction: each test is at level s = 1 - (1 - alpha)^(1/m), so that
+ * on an unchanged build with exact bounds P(any test fails) = alpha when the
+ * tests are independent (Sidak 1967). Tests of different cells are; the
+ * variance and bias tests of one cell are too for normal replicates (S^2 and
+ * the mean are independent); an ordering shares its cells with their variance
+ * tests, so there the rate is approximate.
+ *
+ * The double run (`mcvar check` without a sweep). The cells of a bound that
+ * fails are run again on a fresh block of seeds (independent of the first),
+ * and a test fails only if it fails on both runs. With each run at level a,
+ * P(false alarm of a test) = a^2, so the per-run level is a = sqrt(s): at
+ * alpha = 0.01 and m = 100, s = 1.0e-4 and a = 0.01, a hundred times the power
+ * of a single run at level s, at the same family-wise rate alpha. Judging a
+ * sweep file as it stands there is one run, at level s.
+ *
+ * Headroom and power. `mcvar bounds` writes bound = h S^2_baseline. The
+ * headroom h >= 1 covers the baseline's own error (relative standard error
+ * sqrt(2 / (M_b - 1) + kappa / M_b), 1.1% at M_b = 16384): with h at least
+ * 1 + 3 of those, an unchanged build's false-alarm rate stays at or below
+ * alpha. A variance that grows by a factor r fails a row with probability
+ * P(chi2_nu > h chi2_{1-a}(nu) / r): the row fails half the time at
+ * r50 = h chi2_{1-a}(nu) / chi2_{0.5}(nu). For reports/bounds/quick.csv
+ * (h = 1.05, M = 64 so nu = 63, m = 179 tests) judging a sweep, s = 5.6e-5 and
+ * r50 = 1.95: a 2x inflation fails each row with probability 0.55, so the
+ * check of all 71 variance rows fails with certainty; the double run has
+ * a = 7.5e-3, r50 = 1.58, and a 2x inflation fails each run of a row with
+ * probability 0.90 (both runs: 0.81). A larger M shrinks r50 toward h.
+ *
+ * Zero variance. A baseline cell whose variance is zero to rounding
+ * (reports/analysis.h, mc_row_zero_variance) gets rounding's floor
+ * (1e-13 |I|)^2 as its bound, so it must stay zero-variance; its bias is then
+ * held to |bias| <= MC_ZERO_BIAS |I| exactly (no t statistic exists), a
+ * deterministic test outside the family.
+ */
+#include "reports/check.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/spec.h"
+#include "core/stats.h"
+#include "reports/analysis.h"
+#include "reports/csv.h"
+
+const char mc_bounds_header[] =
+    "kind,integrand,estimator,other,n,replicates,seed,variance_bound,baseline_variance,"
+    "baseline_replicates,kurtosis,other_kurtosis";
+
+enum { BOUNDS_COLUMNS = 12 };
+
+static char *dup_string(const char *s)
+{
+    size_t len = strlen(s) + 1;
+    char *d = malloc(len);
+    if (d)
+        memcpy(d, s, len);
+    return d;
+}
+
+void mc_bounds_free(mc_bounds *b)
+{
+    if (!b)
+        return;
+    for (size_t i = 0; i < b->count; i++) {
+        free(b->items[i].integrand);
+        free(b->items[i].estimator);
+        free(b->items[i].other);
+    }
+    free(b->items);
+    b->items = NULL;
+    b->count = 0;
+}
+
+/* Reading ----------------------------------------------------------------- */
+
+typedef struct bounds_reader {
+    const char *path;
+    const char *p;
+    int line, col;
+} bounds_reader;
+
+typedef struct record {
+    char *fields[BOUNDS_COLUMNS + 1];
+    int cols[BOUNDS_COLUMNS + 1];
+    size_t count;
+    int line;
+} record;
+
+static void record_clear(record *rec)
+{
+    for (size_t i = 0; i < rec->count; i++)
+        free(rec->fields[i]);
+    rec->count = 0;
+}
+
+static void advance(bounds_reader *r)
+{
+    if (*r->p == '\n') {
+        r->line++;
+        r->col = 1;
+    } else {
+        r->col++;
+    }
+    r->p++;
+}
+
+/* Skip comment lines and blank lines at the start of a record. */
+static void skip_comments(bounds_reader *r)
+{
+    for (;;) {
+        if (*r->p == '#') {
+            while (*r->p && *r->p != '\n')
+                advance(r);
+        }
+        if (*r->p == '\r' && r->p[1] == '\n')
+            advance(r);
+        if (*r->p == '\n') {
+            advance(r);
+            continue;
+        }
+        return;
+    }
+}
+
+/* One RFC 4180 record; *eof when there is none left. */
+static mc_status read_record(bounds_reader *r, record *rec, bool *eof, mc_error *err)
+{
+    skip_comments(r);
+    *eof = *r->p == '\0';
+    rec->count = 0;
+    rec->line = r->line;
+    if (*eof)
+        return MC_OK;
+    for (;;) {
+        int line = r->line, col = r->col;
+        mc_strbuf field = {0};
+        mc_strbuf_printf(&field, "%s", "");
+        if (*r->p == '"') {
+            advance(r);
+            for (;;) {
+                if (*r->p == '\0') {
+                    mc_strbuf_free(&field);
+                    return mc_error_set(err, MC_EUSAGE, "%s:%d:%d: unterminated quoted field",
+                                        r->path, line, col);
+                }
+                if (*r->p == '"' && r->p[1] != '"')
+                    break;
+                if (*r->p == '"')
+                    advance(r);
+                mc_strbuf_printf(&field, "%c", *r->p);
+                advance(r);
+            }
+            advance(r);
+            if (*r->p && *r->p != ',' && *r->p != '\n' && *r->p != '\r') {
+                mc_strbuf_free(&field);
+                return mc_error_set(err, MC_EUSAGE,
+                                    "%s:%d:%d: a comma or the end of the line must follow a "
+                                    "quoted field",
+                                    r->path, r->line, r->col);
+            }
+        } else {
+            while (*r->p && *r->p != ',' && *r->p != '\n' && *r->p != '\r') {
+                if (*r->p == '"') {
+                    mc_strbuf_free(&field);
+                    return mc_error_set(err, MC_EUSAGE,
+                                        "%s:%d:%d: a quote inside an unquoted field (quote the "
+                                        "whole field and double the quote)",
+                                        r->path, r->line, r->col);
+                }
+                mc_strbuf_printf(&field, "%c", *r->p);
+                advance(r);
+            }
+        }
+        if (rec->count == BOUNDS_COLUMNS) {
+            mc_strbuf_free(&field);
+            return mc_error_set(err, MC_EUSAGE, "%s:%d:%d: more than %d fields (the header has %d)",
+                                r->path, line, col, BOUNDS_COLUMNS, BOUNDS_COLUMNS);
+        }
+        rec->cols[rec->count] = col;
+        rec->fields[rec->count++] = mc_strbuf_take(&field);
+        if (*r->p == ',') {
+            advance(r);
+            continue;
+        }
+        if (*r->p == '\r')
+            advance(r);
+        if (*r->p == '\n')
+            advance(r);
+        return MC_OK;
+    }
+}
+
+static mc_status field_error(const bounds_reader *r, const record *rec, size_t i, mc_error *err,
+                             const char *what)
+{
+    static const char *const names[BOUNDS_COLUMNS] = {
+        "kind", "integrand", "estimator", "other", "n", "replicates", "seed", "variance_bound",
+        "baseline_variance", "baseline_replicates", "kurtosis", "other_kurtosis"};
+    return mc_error_set(err, MC_EUSAGE, "%s:%d:%d: %s: %s ('%s')", r->path, rec->line,
+                        rec->cols[i], names[i], what, rec->fields[i]);
+}
+
+static bool parse_u64(const char *s, uint64_t *out)
+{
+    if (!*s || *s == '-' || *s == '+' || *s == ' ')
+        return false;
+    char *end;
+    errno = 0;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (*end || errno)
+        return false;
+    *out = v;
+    return true;
+}
+
+/* An optional real: empty gives def. */
+static bool parse_optional_real(const char *s, double def, double *out)
+{
+    if (!*s) {
+        *out = def;
+        return true;
+    }
+    return mc_parse_real(s, out);
+}
+
+static mc_status parse_bound(const bounds_reader *r, const record *rec, mc_bound *b,
+                             mc_error *err)
+{
+    char *const *f = rec->fields;
+    *b = (mc_bound){.line = rec->line, .variance_bound = NAN, .baseline_variance = NAN};
+    for (size_t i = 0; i < 3 && i + 1 < rec->count; i++)
+        b->column[i] = rec->cols[i + 1];
+    if (rec->count != BOUNDS_COLUMNS)
+        return mc_error_set(err, MC_EUSAGE, "%s:%d:%d: %zu fields, the header has %d", r->path,
+                            rec->line, rec->cols[rec->count - 1], rec->count, BOUNDS_COLUMNS);
+    if (!strcmp(f[0], "variance"))
+        b->kind = MC_BOUND_VARIANCE;
+    else if (!strcmp(f[0], "ordering"))
+        b->kind = MC_BOUND_ORDERING;
+    else
+        return field_error(r, rec, 0, err, "must be 'variance' or 'ordering'");
+    for (size_t i = 1; i <= 3; i++) {
+        if (i == 3 && b->kind == MC_BOUND_VARIANCE) {
+            if (*f[3])
+                return field_error(r, rec, 3, err, "must be empty on a variance row");
+            continue;
+        }
+        if (!*f[i])
+            return field_error(r, rec, i, err, "a spec is required");
+        mc_spec spec;
+        mc_error spec_err;
+        mc_status s = mc_spec_parse(f[i], &spec, &spec_err);
+        mc_spec_free(&spec);
+        if (s)
+            return field_error(r, rec, i, err, spec_err.msg);
+    }
+    if (!parse_u64(f[4], &b->n) || b->n < 1)
+        return field_error(r, rec, 4, err, "must be a whole number >= 1");
+    if (!parse_u64(f[5], &b->replicates) || b->replicates < 2)
+        return field_error(r, rec, 5, err, "must be a whole number >= 2");
+    if (!parse_u64(f[6], &b->seed))
+        return field_error(r, rec, 6, err, "must be a whole number");
+    if (b->kind == MC_BOUND_VARIANCE) {
+        if (!mc_parse_real(f[7], &b->variance_bound) || !(b->variance_bound > 0.0))
+            return field_error(r, rec, 7, err, "must be a finite number > 0");
+        if (!parse_optional_real(f[8], NAN, &b->baseline_variance) ||
+            (!isnan(b->baseline_variance) && b->baseline_variance < 0.0))
+            return field_error(r, rec, 8, err, "must be empty or a number >= 0");
+        if (*f[9] && !parse_u64(f[9], &b->baseline_replicates))
+            return field_error(r, rec, 9, err, "must be empty or a whole number");
+        if (*f[11])
+            return field_error(r, rec, 11, err, "must be empty on a variance row");
+    } else {
+        for (size_t i = 7; i <= 9; i++)
+            if (*f[i])
+                return field_error(r, rec, i, err, "must be empty on an ordering row");
+    }
+    /* Excess kurtosis is at least -2 for any distribution. */
+    if (!parse_optional_real(f[10], 0.0, &b->kurtosis) || b->kurtosis < -2.0)
+        return field_error(r, rec, 10, err, "must be empty or a number >= -2");
+    if (!parse_optional_real(f[11], 0.0, &b->other_kurtosis) || b->other_kurtosis < -2.0)
+        return field_error(r, rec, 11, err, "must be empty or a number >= -2");
+    b->integrand = dup_string(f[1]);
+    b->estimator = dup_string(f[2]);
+    b->other = b->kind == MC_BOUND_ORDERING ? dup_string(f[3]) : NULL;
+    if (!b->integrand || !b->estimator || (b->kind == MC_BOUND_ORDERING && !b->other))
+        return mc_error_set(err, MC_EIO, "out of memory");
+    return MC_OK;
+}
+
+static bool same_target(const mc_bound *a, const mc_bound *b)
+{
+    return a->kind == b->kind && a->n == b->n && !strcmp(a->integrand, b->integrand) &&
+           !strcmp(a->estimator, b->estimator) &&
+           (a->kind == MC_BOUND_VARIANCE || !strcmp(a->other, b->other));
+}
+
+static char *read_text(const char *path, mc_error *err)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        mc_error_set(err, MC_EUSAGE, "%s: cannot read: %s", path, strerror(errno));
+        return NULL;
+    }
+    mc_strbuf sb = {0};
+    mc_strbuf_printf(&sb, "%s", "");
+    char buf[65536];
+    size_t got;
+    while ((got = fread(buf, 1, sizeof buf, f)) > 0) {
+        if (memchr(buf, '\0', got)) {
+            fclose(f);
+            mc_strbuf_free(&sb);
+            mc_error_set(err, MC_EUSAGE, "%s: a NUL byte: not a text file", path);
+            return NULL;
+        }
+        mc_strbuf_printf(&sb, "%.*s", (int)got, buf);
+    }
+    fclose(f);
+    return mc_strbuf_take(&sb);
+}
+
+mc_status mc_bounds_read(const char *path, mc_bounds *out, mc_error *err)
+{
+    *out = (mc_bounds){0};
+    char *text = read_text(path, err);
+    if (!text)
+        return MC_EUSAGE;
+    bounds_reader r = {.path = path, .p = text, .line = 1, .col = 1};
+    record rec = {0};
+    bool eof;
+    mc_status s = read_record(&r, &rec, &eof, err);
+    if (!s && eof)
+        s = mc_error_set(err, MC_EUSAGE, "%s:1:1: empty: the header row is missing (%s)", path,
+                         mc_bounds_header);
+    if (!s) {
+        /* The header, field by field, so the message points at the first difference. */
+        const char *expect = mc_bounds_header;
+        for (size_t i = 0; i < BOUNDS_COLUMNS && !s; i++) {
+            size_t len = strcspn(expect, ",");
+            if (i >= rec.count || strlen(rec.fields[i]) != len ||
+                strncmp(rec.fields[i], expect, len))
+                s = mc_error_set(err, MC_EUSAGE, "%s:%d:%d: the header must be '%s'", path,
+                                 rec.line, i < rec.count ? rec.cols[i] : 1, mc_bounds_header);
+            expect += len + (expect[len] == ',');
+        }
+        if (!s && rec.count != BOUNDS_COLUMNS)
+            s = mc_error_set(err, MC_EUSAGE, "%s:%d:%d: the header must be '%s'", path, rec.line,
+                             rec.cols[rec.count - 1], mc_bounds_header);
+    }
+    record_clear(&rec);
+    while (!s) {
+        s = read_record(&r, &rec, &eof, err);
+        if (s || eof)
+            break;
+        mc_bound b;
+        s = parse_bound(&r, &rec, &b, err);
+        record_clear(&rec);
+        if (s) {
+            free(b.integrand);
+            free(b.estimator);
+            free(b.other);
+            break;
+        }
+        for (size_t i = 0; i < out->count && !s; i++)
+            if (same_target(&out->items[i], &b))
+                s = mc_error_set(err, MC_EUSAGE, "%s:%d:1: the same bound as line %d", path,
+                                 b.line, out->items[i].line);
+        mc_bound *grown = s ? NULL : realloc(out->items, (out->count + 1) * sizeof *grown);
+        if (!grown) {
+            if (!s)
+                s = mc_error_set(err, MC_EIO, "out of memory");
+            free(b.integrand);
+            free(b.estimator);
+            free(b.other);
+            break;
+        }
+        out->items = grown;
+        out->items[out->count++] = b;
+    }
+    record_clear(&rec);
+    free(text);
+    return s;
+}
+
+/* Writing ----------------------------------------------------------------- */
+
+static void put_text(FILE *f, const char *s)
+{
+    if (!s)
+        return;
+    if (!strpbrk(s, ",\"\r\n")) {
+        fputs(s, f);
+        return;
+    }
+    fputc('"', f);
+    for (; *s; s++) {
+        if (*s == '"')
+            fputc('"', f);
+        fputc(*s, f);
+    }
+    fputc('"', f);
+}
+
+static void put_real(FILE *f, double x)
+{
+    if (!isnan(x))
+        fprintf(f, "%.17g", x);
+}
+
+mc_status mc_bounds_write(const char *path, const mc_bounds *b, const char *comment,
+                          mc_error *err)
+{
+    char *tmp = NULL;
+    FILE *f = mc_atomic_open(path, &tmp, err);
+    if (!f)
+        return MC_EIO;
+    for (const char *c = comment; c && *c;) {
+        size_t len = strcspn(c, "\n");
+        fprintf(f, "# %.*s\n", (int)len, c);
+        c += len + (c[len] == '\n');
+    }
+    fprintf(f, "%s\n", mc_bounds_header);
+    for (size_t i = 0; i < b->count; i++) {
+        const mc_bound *x = &b->items[i];
+        fputs(x->kind == MC_BOUND_VARIANCE ? "variance," : "ordering,", f);
+        put_text(f, x->integrand);
+        fputc(',', f);
+        put_text(f, x->estimator);
+        fputc(',', f);
+        put_text(f, x->other);
+        fprintf(f, ",%llu,%llu,%llu,", (unsigned long long)x->n,
+                (unsigned long long)x->replicates, (unsigned long long)x->seed);
+        put_real(f, x->variance_bound);
+        fputc(',', f);
+        put_real(f, x->baseline_variance);
+        fputc(',', f);
+        if (x->baseline_replicates)
+            fprintf(f, "%llu", (unsigned long long)x->baseline_replicates);
+        fputc(',', f);
+        put_real(f, x->kurtosis);
+        fputc(',', f);
+        if (x->kind == MC_BOUND_ORDERING)
+            put_real(f, x->other_kurtosis);
+        fputc('\n', f);
+    }
+    return mc_atomic_commit(f, tmp, path, err);
+}
+
+static mc_status add_bound(mc_bounds *out, const mc_bound *b, mc_error *err)
+{
+    mc_bound *grown = realloc(out->items, (out->count + 1) * sizeof *grown);
+    if (!grown)
+        return mc_error_set(err, MC_EIO, "out of memory");
+    out->items = grown;
+    mc_bound *x = &out->items[out->count];
+    *x = *b;
+    x->integrand = dup_string(b->integrand);
+    x->estimator = dup_string(b->estimator);
+    x->other = b->other ? dup_string(b->other) : NULL;
+    out->count++;
+    if (!x->integrand || !x->estimator || (b->other && !x->other))
+        return mc_error_set(err, MC_EIO, "out of memory");
+    return MC_OK;
+}
+
+static bool baseline_usable(const mc_row *row)
+{
+    return isfinite(row->variance) && row->variance > 0.0 && !mc_row_zero_variance(row) &&
+           !row->variance_unreliable;
+}
+
+static double finite_or_zero(double x) { return isfinite(x) ? x : 0.0; }
+
+mc_status mc_bounds_from_rows(const mc_row *rows, size_t count, const mc_bounds_options *opt,
+                              mc_bounds *out, size_t *skipped, mc_error *err)
+{
+    *out = (mc_bounds){0};
+    if (skipped)
+        *skipped = 0;
+    if (!(opt->headroom > 0.0) || !isfinite(opt->headroom))
+        return mc_error_set(err, MC_EUSAGE, "the headroom must be a finite number > 0");
+    if (opt->replicates < 2)
+        return mc_error_set(err, MC_EUSAGE, "the bounds' replicates must be at least 2");
+    mc_status s = MC_OK;
+    for (size_t i = 0; i < count && !s; i++) {
+        const mc_row *row = &rows[i];
+        bool zero = mc_row_zero_variance(row);
+        if (!zero && !baseline_usable(row)) {
+            if (skipped)
+                (*skipped)++;
+            continue;
+        }
+        /* A zero-variance cell must stay one: its bound is rounding's floor. */
+        double scale = isfinite(row->reference) && row->reference != 0.0 ? fabs(row->reference)
+                                                                         : fabs(row->mean);
+        double floor = 1e-13 * (scale > 0.0 ? scale : 1.0);
+        mc_bound b = {.kind = MC_BOUND_VARIANCE, .integrand = row->integrand,
+                      .estimator = row->estimator, .n = row->n, .replicates = opt->replicates,
+                      .seed = opt->seed,
+                      .variance_bound = zero ? floor * floor : opt->headroom * row->variance,
+                      .baseline_variance = row->variance, .baseline_replicates = row->replicates,
+                      .kurtosis = zero ? 0.0 : finite_or_zero(row->kurtosis),
+                      .other_kurtosis = NAN};
+        s = add_bound(out, &b, err);
+    }
+    for (size_t i = 0; i < count && opt->orderings && !s; i++) {
+        const mc_row *a = &rows[i];
+        if (mc_spec_named(a->estimator, "uniform") || !baseline_usable(a))
+            continue;
+        for (size_t j = 0; j < count && !s; j++) {
+            const mc_row *u = &rows[j];
+            if (u->n != a->n || strcmp(u->integrand, a->integrand) ||
+                !mc_spec_named(u->estimator, "uniform") || !baseline_usable(u))
+                continue;
+            if (a->variance <= opt->ordering_ratio * u->variance) {
+                mc_bound b = {.kind = MC_BOUND_ORDERING, .integrand = a->integrand,
+                              .estimator = a->estimator, .other = u->estimator, .n = a->n,
+                              .replicates = opt->replicates, .seed = opt->seed,
+                              .variance_bound = NAN, .baseline_variance = NAN,
+                              .kurtosis = finite_or_zero(a->kurtosis),
+                              .other_kurtosis = finite_or_zero(u->kurtosis)};
+                s = add_bound(out, &b, err);
+            }
+            break;
+        }
+    }
+    return s;
+}
+
+/* Judging ----------------------------------------------------------------- */
+
+/* Degrees of freedom matched to Var(S^2) = sigma^4 (2 / (M-1) + kappa / M). */
+static double matched_dof(uint64_t m, double kurtosis)
+{
+    double k = kurtosis > 0.0 ? kurtosis : 0.0;
+    return 2.0 / (2.0 / ((double)m - 1.0) + k / (double)m);
+}
+
+static const mc_row *find_row(const mc_row *rows, size_t count, const char *integrand,
+                              const char *estimator, uint64_t n)
+{
+    for (size_t i = 0; i < count; i++)
+        if (rows[i].n == n && !strcmp(rows[i].integrand, integrand) &&
+            !strcmp(rows[i].estimator, estimator))
+            return &rows[i];
+    return NULL;
+}
+
+/* A statistical bias test: a reference and a variance above rounding. */
+static bool has_bias_test(const mc_row *row)
+{
+    return row && isfinite(row->bias_t) && row->replicates >= 2 && !mc_row_zero_variance(row);
+}
+
+/* A zero-variance cell with a reference: its bias must be rounding's. */
+static bool has_exact_bias_test(const mc_row *row)
+{
+    return row && mc_row_zero_variance(row) && isfinite(row->reference);
+}
+
+/* The statistical tests a bound contributes, given its row. */
+static size_t tests_of(const mc_bound *b, const mc_row *row)
+{
+    if (b->kind == MC_BOUND_ORDERING)
+        return 1;
+    return 1 + has_bias_test(row);
+}
+
+/* Judge one bound on one run's rows (row: the estimator's; other: the
+ * ordering's other estimator's), at per-test level `level`. */
+static void judge(const mc_bound *b, const mc_row *row, const mc_row *other, double level,
+                  mc_run_figures *fig)
+{
+    *fig = (mc_run_figures){0};
+    fig->present = row && (b->kind == MC_BOUND_VARIANCE || other);
+    if (!fig->present)
+        return;
+    fig->replicates = row->replicates;
+    fig->variance = row->variance;
+    fig->mean = row->mean;
+    fig->reference = row->reference;
+    fig->bias = row->bias;
+    fig->bias_stderr = row->bias_stderr;
+    fig->nonfinite = row->nonfinite;
+    if (b->kind == MC_BOUND_VARIANCE) {
+        mc_test *t = &fig->variance_test;
+        t->done = true;
+        t->dof1 = matched_dof(row->replicates, b->kurtosis);
+        t->statistic = t->dof1 * row->variance / b->variance_bound;
+        t->critical = mc_chi2_quantile(1.0 - level, t->dof1);
+        t->p = mc_chi2_upper(t->statistic, t->dof1);
+        /* A NaN variance is no evidence that the bound holds. */
+        t->fail = !(t->statistic <= t->critical);
+        if (has_bias_test(row)) {
+            mc_test *u = &fig->bias_test;
+            u->done = true;
+            u->dof1 = (double)row->replicates - 1.0;
+            u->statistic = row->bias_t;
+            u->critical = mc_student_t_quantile(1.0 - level / 2.0, u->dof1);
+            u->p = mc_student_t_two_sided(row->bias_t, u->dof1);
+            u->fail = fabs(row->bias_t) > u->critical;
+        } else if (has_exact_bias_test(row)) {
+            /* Not statistical (dof 0 marks it): |bias| / |I| <= MC_ZERO_BIAS. */
+            mc_test *u = &fig->bias_test;
+            double scale = row->reference != 0.0 ? fabs(row->reference) : 1.0;
+            u->done = true;
+            u->statistic = fabs(row->bias) / scale;
+            u->critical = MC_ZERO_BIAS;
+            u->p = NAN;
+            u->fail = !(u->statistic <= u->critical);
+        }
+        return;
+    }
+    fig->other_replicates = other->replicates;
+    fig->other_variance = other->variance;
+    fig->other_nonfinite = other->nonfinite;
+    mc_test *t = &fig->order_test;
+    t->done = true;
+    t->dof1 = matched_dof(row->replicates, b->kurtosis);
+    t->dof2 = matched_dof(other->replicates, b->other_kurtosis);
+    if (row->variance == 0.0 && other->variance == 0.0)
+        t->statistic = 1.0; /* 0 <= 0 */
+    else
+        t->statistic = row->variance / other->variance;
+    t->critical = mc_fdist_quantile(1.0 - level, t->dof1, t->dof2);
+    t->p = isinf(t->statistic) ? 0.0 : mc_fdist_upper(t->statistic, t->dof1, t->dof2);
+    t->fail = !(t->statistic <= t->critical);
+    if (row->variance == 0.0 && other->variance == 0.0) {
+        t->p = 1.0;
+        t->fail = false;
+    }
+}
+
+static bool statistical_fail(const mc_run_figures *f)
+{
+    return f->variance_test.fail || f->bias_test.fail || f->order_test.fail;
+}
+
+/* The verdict from one run (runs == 1) or two. */
+static void conclude(mc_verdict *v)
+{
+    const mc_run_figures *a = &v->run[0], *b = v->runs == 2 ? &v->run[1] : &v->run[0];
+    v->missing = !a->present;
+    v->fail_variance = a->variance_test.fail && b->variance_test.fail;
+    v->fail_bias = a->bias_test.fail && b->bias_test.fail;
+    v->fail_order = a->order_test.fail && b->order_test.fail;
+    v->fail_nonfinite = a->nonfinite > 0 || a->other_nonfinite > 0 ||
+                        (v->runs == 2 && (b->nonfinite > 0 || b->other_nonfinite > 0));
+    v->fail = v->missing || v->fail_variance || v->fail_bias || v->fail_order ||
+              v->fail_nonfinite;
+}
+
+static mc_status result_alloc(mc_check_result *out, size_t count, double alpha, mc_error *err)
+{
+    *out = (mc_check_result){.count = count, .alpha = alpha};
+    out->verdicts = calloc(count ? count : 1, sizeof *out->verdicts);
+    if (!out->verdicts)
+        return mc_error_set(err, MC_EIO, "out of memory");
+    return MC_OK;
+}
+
+static double option_alpha(const mc_check_options *opt)
+{
+    return opt && opt->alpha > 0.0 ? opt->alpha : MC_CHECK_ALPHA;
+}
+
+mc_status mc_check_rows(const mc_bounds *b, const mc_row *rows, size_t count,
+                        const mc_check_options *opt, mc_check_result *out, mc_error *err)
+{
+    mc_status s = result_alloc(out, b->count, option_alpha(opt), err);
+    if (s)
+        return s;
+    const mc_row **mine = calloc(b->count ? b->count : 1, sizeof *mine);
+    const mc_row **theirs = calloc(b->count ? b->count : 1, sizeof *theirs);
+    if (!mine || !theirs) {
+        free(mine);
+        free(theirs);
+        return mc_error_set(err, MC_EIO, "out of memory");
+    }
+    for (size_t i = 0; i < b->count; i++) {
+        const mc_bound *x = &b->items[i];
+        mine[i] = find_row(rows, count, x->integrand, x->estimator, x->n);
+        theirs[i] = x->other ? find_row(rows, count, x->integrand, x->other, x->n) : NULL;
+        if (mine[i] && (x->kind == MC_BOUND_VARIANCE || theirs[i]))
+            out->tests += tests_of(x, mine[i]);
+    }
+    out->level = mc_sidak(out->alpha, out->tests ? (double)out->tests : 1.0);
+    for (size_t i = 0; i < b->count; i++) {
+        mc_verdict *v = &out->verdicts[i];
+        v->runs = 1;
+        judge(&b->items[i], mine[i], theirs[i], out->level, &v->run[0]);
+        conclude(v);
+        out->failures += v->fail;
+    }
+    free(mine);
+    free(theirs);
+    return MC_OK;
+}
+
+/* Run mode ---------------------------------------------------------------- */
+
+/* A distinct cell of the bounds: several bounds (a variance bound and an
+ * ordering) may share one. */
+typedef struct check_cell {
+    const mc_bound *bound;  /* the first bound that names it (integrand, n, M, seed) */
+    const char *estimator;
+    mc_row row[2];
+    bool ran[2];
+} check_cell;
+
+typedef struct cell_set {
+    check_cell *cells;
+    size_t count;
+    size_t *mine, *theirs; /* per bound: cell indices (theirs SIZE_MAX for variance rows) */
+} cell_set;
+
+static size_t cell_of(cell_set *set, const mc_bound *b, const char *estimator, bool *oom)
+{
+    for (size_t i = 0; i < set->count; i++) {
+        const check_cell *c = &set->cells[i];
+        if (c->bound->n == b->n && c->bound->replicates == b->replicates &&
+            c->bound->seed == b->seed && !strcmp(c->bound->integrand, b->integrand) &&
+            !strcmp(c->estimator, estimator))
+            return i;
+    }
+    check_cell *grown = realloc(set->cells, (set->count + 1) * sizeof *grown);
+    if (!grown) {
+        *oom = true;
+        return 0;
+    }
+    set->cells = grown;
+    set->cells[set->count] = (check_cell){.bound = b, .estimator = estimator};
+    return set->count++;
+}
+
+static void cell_set_free(cell_set *set)
+{
+    for (size_t i = 0; i < set->count; i++) {
+        mc_row_free(&set->cells[i].row[0]);
+        mc_row_free(&set->cells[i].row[1]);
+    }
+    free(set->cells);
+    free(set->mine);
+    free(set->theirs);
+}
+
+static mc_status run_cell(check_cell *c, int run, uint64_t block, mc_cell_runner runner,
+                          void *user, mc_error *err)
+{
+    if (c->ran[run])
+        return MC_OK;
+    mc_status s = runner(c->bound, c->estimator, block, user, &c->row[run], err);
+    c->ran[run] = s == MC_OK;
+    return s;
+}
+
+mc_status mc_check_run(const mc_bounds *b, const mc_check_options *opt, mc_cell_runner runner,
+                       void *user, mc_check_result *out, mc_error *err)
+{
+    mc_status s = result_alloc(out, b->count, option_alpha(opt), err);
+    if (s)
+        return s;
+    out->double_run = true;
+    uint64_t block = opt ? opt->first_block : 0;
+    cell_set set = {0};
+    set.mine = malloc((b->count ? b->count : 1) * sizeof *set.mine);
+    set.theirs = malloc((b->count ? b->count : 1) * sizeof *set.theirs);
+    bool oom = !set.mine || !set.theirs;
+    for (size_t i = 0; i < b->count && !oom; i++) {
+        const mc_bound *x = &b->items[i];
+        set.mine[i] = cell_of(&set, x, x->estimator, &oom);
+        set.theirs[i] = x->other ? cell_of(&set, x, x->other, &oom) : SIZE_MAX;
+    }
+    if (oom) {
+        cell_set_free(&set);
+        return mc_error_set(err, MC_EIO, "out of memory");
+    }
+    for (size_t c = 0; c < set.count && !s; c++)
+        s = run_cell(&set.cells[c], 0, block, runner, user, err);
+    if (s) {
+        cell_set_free(&set);
+        return s;
+    }
+    for (size_t i = 0; i < b->count; i++)
+        out->tests += tests_of(&b->items[i], &set.cells[set.mine[i]].row[0]);
+    /* Two independent runs at level a each: P(a test fails both) = a^2 = Sidak's s. */
+    out->level = sqrt(mc_sidak(out->alpha, out->tests ? (double)out->tests : 1.0));
+    for (size_t i = 0; i < b->count && !s; i++) {
+        const mc_bound *x = &b->items[i];
+        mc_verdict *v = &out->verdicts[i];
+        check_cell *mine = &set.cells[set.mine[i]];
+        check_cell *theirs = set.theirs[i] == SIZE_MAX ? NULL : &set.cells[set.theirs[i]];
+        judge(x, &mine->row[0], theirs ? &theirs->row[0] : NULL, out->level, &v->run[0]);
+        v->runs = 1;
+        if (statistical_fail(&v->run[0])) {
+            s = run_cell(mine, 1, block + 1, runner, user, err);
+            if (!s && theirs)
+                s = run_cell(theirs, 1, block + 1, runner, user, err);
+            if (!s) {
+                judge(x, &mine->row[1], theirs ? &theirs->row[1] : NULL, out->level,
+                      &v->run[1]);
+                v->runs = 2;
+            }
+        }
+        conclude(v);
+        out->failures += v->fail;
+    }
+    cell_set_free(&set);
+    return s;
+}
+
+void mc_check_result_free(mc_check_result *r)
+{
+    if (!r)
+        return;
+    free(r->verdicts);
+    *r = (mc_check_result){0};
+}
+
+/* Printing ---------------------------------------------------------------- */
+
+static void print_run(FILE *out, const mc_bound *b, const mc_run_figures *f, const char *label)
+{
+    fprintf(out, "  %s:", label);
+    if (b->kind == MC_BOUND_VARIANCE) {
+        const mc_test *t = &f->variance_test;
+        fprintf(out, " M = %llu, S^2 = %.6g, bound %.6g (ratio %.3g): T = %.4g %s chi2 "
+                     "critical %.4g (dof %.3g), p = %.3g",
+                (unsigned long long)f->replicates, f->variance, b->variance_bound,
+                f->variance / b->variance_bound, t->statistic, t->fail ? ">" : "<=", t->critical,
+                t->dof1, t->p);
+        if (f->bias_test.done && f->bias_test.dof1 == 0.0)
+            fprintf(out, "; zero variance: bias = %.17g - %.17g, relative %.3g %s %.3g",
+                    f->mean, f->reference, f->bias_test.statistic,
+                    f->bias_test.fail ? ">" : "<=", f->bias_test.critical);
+        else if (f->bias_test.done)
+            fprintf(out, "; bias = %.6g - %.6g = %.4g (stderr %.4g): |t| = %.3g %s %.3g "
+                         "(dof %.0f), p = %.3g",
+                    f->mean, f->reference, f->bias, f->bias_stderr,
+                    fabs(f->bias_test.statistic), f->bias_test.fail ? ">" : "<=",
+                    f->bias_test.critical, f->bias_test.dof1, f->bias_test.p);
+        else
+            fprintf(out, "; bias not tested (no reference)");
+    } else {
+        const mc_test *t = &f->order_test;
+        fprintf(out, " S^2 = %.6g (M = %llu) against %.6g (M = %llu): F = %.4g %s F critical "
+                     "%.4g (dof %.3g, %.3g), p = %.3g",
+                f->variance, (unsigned long long)f->replicates, f->other_variance,
+                (unsigned long long)f->other_replicates, t->statistic, t->fail ? ">" : "<=",
+                t->critical, t->dof1, t->dof2, t->p);
+    }
+    if (f->nonfinite || f->other_nonfinite)
+        fprintf(out, "; nonfinite = %llu (must be 0)",
+                (unsigned long long)(f->nonfinite + f->other_nonfinite));
+    fputc('\n', out);
+}
+
+void mc_check_print(FILE *out, const char *bounds_path, const mc_bounds *b,
+                    const mc_check_result *r)
+{
+    for (size_t i = 0; i < r->count; i++) {
+        const mc_verdict *v = &r->verdicts[i];
+        if (!v->fail)
+            continue;
+        const mc_bound *x = &b->items[i];
+        if (x->kind == MC_BOUND_VARIANCE)
+            fprintf(out, "FAIL %s:%d: variance of %s on %s at n = %llu:", bounds_path, x->line,
+                    x->estimator, x->integrand, (unsigned long long)x->n);
+        else
+            fprintf(out, "FAIL %s:%d: ordering: variance of %s <= %s on %s at n = %llu:",
+                    bounds_path, x->line, x->estimator, x->other, x->integrand,
+                    (unsigned long long)x->n);
+        if (v->missing) {
+            fprintf(out, " the sweep has no row for %s\n",
+                    x->kind == MC_BOUND_ORDERING ? "one of these cells" : "this cell");
+            continue;
+        }
+        fprintf(out, "%s%s%s%s\n", v->fail_variance ? " variance above its bound" : "",
+                v->fail_bias ? " bias" : "", v->fail_order ? " ordering violated" : "",
+                v->fail_nonfinite ? " nonfinite samples" : "");
+        print_run(out, x, &v->run[0], r->double_run ? "first run" : "the sweep's row");
+        if (v->runs == 2)
+            print_run(out, x, &v->run[1], "re-run on a fresh block of seeds");
+    }
+    if (r->double_run)
+        fprintf(out, "mcvar check: %zu of %zu bounds failed; %zu tests at family-wise "
+                     "false-alarm rate %g (Sidak), each at level %.3g on each of two "
+                     "independent runs (a test fails only when it fails on both)\n",
+                r->failures, r->count, r->tests, r->alpha, r->level);
+    else
+        fprintf(out, "mcvar check: %zu of %zu bounds failed; %zu tests at family-wise "
+                     "false-alarm rate %g (Sidak), each at level %.3g\n",
+                r->failures, r->count, r->tests, r->alpha, r->level);
+}

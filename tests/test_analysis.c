@@ -1,0 +1,253 @@
+/* test_analysis.c: the convergence fit and the figures of reports/analysis.c.
+ *
+ * Theory checked:
+ *  - Least squares recovers the slope of noiseless points exactly (to
+ *    rounding), whatever the slope: -1 (independent samples), -2 and -1.5
+ *    (stratified, d = 2 and 4), -0.5.
+ *  - With Gaussian noise on ln V the t interval (k - 2 dof) is exact: over
+ *    N = 2000 synthetic series of k = 6 points, the number that cover the true
+ *    slope is Binomial(N, 0.95); a two-sided binomial test at the suite's
+ *    Sidak level accepts it. The same test rejects the normal-quantile interval
+ *    (1.96 se with k = 4: coverage 0.81), so the coverage check can fail.
+ *  - With the noise a real sweep has (S^2 = V chi2_{M-1} / (M-1), M = 64), the
+ *    offset E ln chi2/(M-1) is the same at every n, so the fitted slope is
+ *    unbiased: the mean of 400 fits lies within the Sidak-level normal
+ *    quantile of its standard error from the truth.
+ *  - Efficiency, relative efficiency, ranks and time to 1% on rows built with
+ *    known figures: eff = 1 / (V n c), time(r) = 1 / (eff (r I)^2) exactly; a
+ *    bias t of 12 is flagged and makes 0.1% unreachable when the bias exceeds
+ *    it; the theoretical slopes: -1 for uniform, the integrand's declared order
+ *    for stratified.
+ * Statistical checks: 4, family-wise level 0.01 (Sidak), seeds fixed. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/rng.h"
+#include "core/stats.h"
+#include "integrands/integrand.h"
+#include "reports/analysis.h"
+#include "tests/check.h"
+
+enum { STAT_CHECKS = 4 };
+static double level;
+
+static double gaussian(mc_rng *r)
+{
+    /* Box-Muller; 1 - u keeps the logarithm finite. */
+    double u = 1.0 - mc_rng_double(r), v = mc_rng_double(r);
+    return sqrt(-2.0 * log(u)) * cos(2.0 * M_PI * v);
+}
+
+static void noiseless(void)
+{
+    const double slopes[] = {-1.0, -2.0, -1.5, -0.5};
+    double x[11], y[11];
+    for (size_t s = 0; s < 4; s++) {
+        for (int i = 0; i < 11; i++) {
+            x[i] = log(16.0 * pow(2.0, i));
+            y[i] = log(3.5) + slopes[s] * x[i];
+        }
+        mc_fit fit;
+        bool ok = mc_fit_line(x, y, 11, 0.05, &fit);
+        check(ok && fabs(fit.slope - slopes[s]) < 1e-12 &&
+                  fabs(fit.intercept - log(3.5)) < 1e-10 &&
+                  fabs(fit.slope_hi - fit.slope_lo) < 1e-10,
+              "noiseless slope %g recovered: %.15g [%.3g, %.3g]", slopes[s], fit.slope,
+              fit.slope_lo, fit.slope_hi);
+    }
+    mc_fit fit;
+    double x2[2] = {1, 2}, y2[2] = {3, 1};
+    bool two = mc_fit_line(x2, y2, 2, 0.05, &fit);
+    check(two && fit.slope == -2.0 && isnan(fit.slope_lo), "two points: slope %g, no interval",
+          fit.slope);
+    double xs[3] = {1, 1, 1}, ys[3] = {1, 2, 3};
+    check(!mc_fit_line(xs, ys, 3, 0.05, &fit) && !mc_fit_line(x2, y2, 1, 0.05, &fit),
+          "no spread in x or one point: no fit");
+}
+
+/* Coverage of the 95% slope interval over trials series of k points with
+ * N(0, sd^2) noise; normal_quantile uses 1.96 se (the wrong interval). */
+static unsigned coverage(mc_rng *rng, unsigned trials, size_t k, bool normal_quantile)
+{
+    double x[16], y[16];
+    unsigned covered = 0;
+    for (unsigned t = 0; t < trials; t++) {
+        for (size_t i = 0; i < k; i++) {
+            x[i] = log(16.0) + (double)i * log(4.0);
+            y[i] = 2.0 - 1.5 * x[i] + 0.3 * gaussian(rng);
+        }
+        mc_fit fit;
+        mc_fit_line(x, y, k, 0.05, &fit);
+        double lo = fit.slope_lo, hi = fit.slope_hi;
+        if (normal_quantile) {
+            lo = fit.slope - 1.959964 * fit.slope_stderr;
+            hi = fit.slope + 1.959964 * fit.slope_stderr;
+        }
+        covered += lo <= -1.5 && -1.5 <= hi;
+    }
+    return covered;
+}
+
+/* Two-sided binomial p-value of k successes in n at rate p. */
+static double binomial_two_sided(unsigned k, unsigned n, double p)
+{
+    double upper = mc_binomial_upper(k, p, n);
+    double lower = 1.0 - mc_binomial_upper(k + 1, p, n);
+    return fmin(1.0, 2.0 * fmin(upper, lower));
+}
+
+static void interval_coverage(void)
+{
+    mc_rng rng;
+    mc_rng_seed(&rng, 20240611);
+    const unsigned trials = 2000;
+    unsigned c = coverage(&rng, trials, 6, false);
+    double p = binomial_two_sided(c, trials, 0.95);
+    check(p > level, "t interval (6 points) covers the true slope in %u of %u (%.4f, want 0.95): "
+                     "binomial p = %.3g > %.3g",
+          c, trials, (double)c / trials, p, level);
+    unsigned w = coverage(&rng, trials, 4, true);
+    double pw = binomial_two_sided(w, trials, 0.95);
+    check(pw < level, "deliberately wrong normal-quantile interval (4 points) covers %u of %u "
+                      "(%.4f): rejected, p = %.3g < %.3g",
+          w, trials, (double)w / trials, pw, level);
+}
+
+static void chi_square_noise(void)
+{
+    mc_rng rng;
+    mc_rng_seed(&rng, 777);
+    const int reps = 400, k = 11, m = 64;
+    const double truth = -2.0;
+    mc_accum acc = {0};
+    double x[11], y[11];
+    for (int r = 0; r < reps; r++) {
+        for (int i = 0; i < k; i++) {
+            double n = 16.0 * pow(2.0, i), chi2 = 0.0;
+            for (int j = 0; j < m - 1; j++) {
+                double g = gaussian(&rng);
+                chi2 += g * g;
+            }
+            x[i] = log(n);
+            y[i] = log(0.37 * pow(n, truth) * chi2 / (m - 1));
+        }
+        mc_fit fit;
+        mc_fit_line(x, y, (size_t)k, 0.05, &fit);
+        mc_accum_add(&acc, fit.slope);
+    }
+    double se = sqrt(mc_accum_variance(&acc) / reps);
+    double z = (acc.mean - truth) / se, crit = mc_normal_quantile(1.0 - level / 2.0);
+    check(fabs(z) < crit, "chi-square noise (M = 64, 11 points): mean slope of %d fits %.5f, "
+                          "truth %.1f, z = %.2f within +-%.2f",
+          reps, acc.mean, truth, z, crit);
+}
+
+/* A row with known figures: variance V, cost c ns per sample. */
+static mc_row make_row(const char *integrand, const char *estimator, uint64_t n, double v,
+                       double ns, double reference, double bias_t)
+{
+    mc_row r = {0};
+    r.integrand = (char *)integrand;
+    r.estimator = (char *)estimator;
+    r.dim = 2;
+    r.n = n;
+    r.replicates = 64;
+    r.reference = reference;
+    r.variance = v;
+    r.bias_stderr = sqrt(v / 64.0);
+    r.bias_t = bias_t;
+    r.bias = bias_t * r.bias_stderr;
+    r.mean = reference + r.bias;
+    r.ns_per_sample = ns;
+    r.efficiency = 1.0 / (v * (double)n * ns * 1e-9);
+    r.rmse = sqrt(v + r.bias * r.bias);
+    r.rel_rmse = r.rmse / fabs(reference);
+    r.variance_lo = v * 0.7;
+    r.variance_hi = v * 1.4;
+    return r;
+}
+
+static bool close_to(double a, double b) { return fabs(a - b) <= 1e-12 * fabs(b); }
+
+static void figures(void)
+{
+    mc_integrand *ig = NULL;
+    mc_error err;
+    if (mc_integrand_create("genz-gaussian:d=2", &ig, &err)) {
+        check(false, "genz-gaussian:d=2 builds: %s", err.msg);
+        return;
+    }
+    const char *gauss = ig->canonical, *other = "poly:k=2";
+    mc_row rows[16];
+    size_t k = 0;
+    const uint64_t ns[3] = {64, 256, 1024};
+    for (int i = 0; i < 3; i++) {
+        double n = (double)ns[i];
+        /* uniform: V = 2/n, 10 ns; importance: V = 0.5/n, 20 ns (2x as efficient);
+         * stratified: V = 1/n^2, 12 ns. */
+        rows[k++] = make_row(gauss, "uniform", ns[i], 2.0 / n, 10.0, 0.5, 0.3);
+        rows[k++] = make_row(gauss, "importance:technique=x", ns[i], 0.5 / n, 20.0, 0.5, -0.2);
+        rows[k++] = make_row(gauss, "stratified:technique=uniform", ns[i], 1.0 / (n * n), 12.0,
+                             0.5, 0.1);
+        rows[k++] = make_row(other, "uniform", ns[i], 1.0 / n, 10.0, 2.0, i == 2 ? 12.0 : 0.0);
+    }
+    mc_analysis a;
+    mc_status s = mc_analysis_build(rows, k, &a, &err);
+    if (!check(s == MC_OK && a.count == 4 && a.group_count == 2,
+               "%zu rows grouped into %zu series on %zu integrands", k, a.count, a.group_count)) {
+        mc_analysis_free(&a);
+        mc_integrand_free(ig);
+        return;
+    }
+    const mc_group *g = &a.groups[0];
+    const mc_series *best = &a.series[g->series[0]], *last = &a.series[g->series[2]];
+    check(!strcmp(best->estimator, "stratified:technique=uniform") && best->rank == 1 &&
+              !strcmp(last->estimator, "uniform") && last->rank == 3,
+          "ranking on %s: 1 = %s, 3 = %s", g->integrand, best->estimator, last->estimator);
+    const mc_series *imp = &a.series[g->series[1]];
+    check(close_to(imp->rel_efficiency, 2.0) && close_to(a.series[g->uniform].rel_efficiency, 1.0),
+          "importance's efficiency / uniform's = %.15g (want 2)", imp->rel_efficiency);
+    double eff_u = 1.0 / (2.0 / 1024.0 * 1024.0 * 10e-9);
+    const mc_series *u = &a.series[g->uniform];
+    check(close_to(u->efficiency, eff_u) &&
+              close_to(u->time_1pct, 1.0 / (eff_u * 0.005 * 0.005)) &&
+              close_to(u->time_01pct, 1.0 / (eff_u * 0.0005 * 0.0005)),
+          "uniform: efficiency %.6g, time to 1%% %.6g s = 1 / (eff (0.01 I)^2)", u->efficiency,
+          u->time_1pct);
+    check(u->has_fit && close_to(u->fit.slope, -1.0) && u->theory_slope == -1.0 &&
+              !u->slope_off,
+          "uniform: fitted slope %.12g beside theory %g", u->fit.slope, u->theory_slope);
+    check(close_to(best->fit.slope, -2.0) && best->theory_slope == ig->stratified_slope,
+          "stratified: fitted slope %.12g, theory %g (the integrand declares %g)",
+          best->fit.slope, best->theory_slope, ig->stratified_slope);
+    /* Stratified on gauss: relative RMSE 0.031 at n = 64, 0.0078 at n = 256, so 1% lies
+     * between them and is read off the series, not extrapolated from n = 1024. */
+    double t64 = 64 * 12e-9, t256 = 256 * 12e-9;
+    double law = mc_time_to_rel_rmse(&a.rows[best->at], 0.01, false);
+    check(best->time_1pct > t64 && best->time_1pct < t256 && best->time_1pct > law,
+          "stratified: time to 1%% %.4g s lies between the cells at n = 64 (%.3g s) and 256 "
+          "(%.3g s), above the 1/n law from n = 1024 (%.3g s)",
+          best->time_1pct, t64, t256, law);
+    check(a.row_bias[k - 1] && !a.row_bias[0] && a.series[a.groups[1].series[0]].bias_rows == 1,
+          "bias flag: t = 12 flagged (level %.3g), t = 0.3 not", a.bias_level);
+    /* poly's largest-n row: bias = 12 sqrt(V/64) = 0.0469 > 0.1% of 2 = 0.002. */
+    const mc_series *poly = &a.series[a.groups[1].series[0]];
+    check(isinf(poly->time_01pct) && isinf(poly->time_1pct) == (fabs(rows[k - 1].bias) > 0.02),
+          "a significant bias of %.3g makes 0.1%% of |I| = 2 unreachable (time %g)",
+          rows[k - 1].bias, poly->time_01pct);
+    check(isnan(poly->rel_efficiency) || close_to(poly->rel_efficiency, 1.0),
+          "poly: uniform against itself: %g", poly->rel_efficiency);
+    mc_analysis_free(&a);
+    mc_integrand_free(ig);
+}
+
+int main(void)
+{
+    level = mc_sidak(0.01, STAT_CHECKS);
+    noiseless();
+    interval_coverage();
+    chi_square_noise();
+    figures();
+    return check_summary();
+}
