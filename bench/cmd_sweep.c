@@ -284,8 +284,20 @@ static char *join_command_line(int argc, char **argv)
 {
     mc_strbuf sb = {0};
     mc_strbuf_printf(&sb, "mcvar");
-    for (int i = 0; i < argc; i++)
-        mc_strbuf_printf(&sb, " %s", argv[i]);
+    for (int i = 0; i < argc; i++) {
+        /* Quote for a POSIX shell so the line can be pasted back: brackets and
+         * commas in specs are safe inside single quotes. */
+        const char *a = argv[i];
+        if (*a && strspn(a, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
+                            "-_./:=,+@%") == strlen(a)) {
+            mc_strbuf_printf(&sb, " %s", a);
+            continue;
+        }
+        mc_strbuf_printf(&sb, " '");
+        for (; *a; a++)
+            mc_strbuf_printf(&sb, *a == '\'' ? "'\\''" : "%c", *a);
+        mc_strbuf_printf(&sb, "'");
+    }
     return mc_strbuf_take(&sb);
 }
 

@@ -39,8 +39,8 @@ const char *const mc_suite_default[] = {
     "genz-gaussian:d=4",
     "genz-continuous:d=2",
     "genz-continuous:d=4",
-    "genz-discontinuous:d=2",
-    "genz-discontinuous:d=4",
+    "genz-discontinuous:d=2,u=0.3", /* u = 0.5 would put the cut on cell edges */
+    "genz-discontinuous:d=4,u=0.3",
     "disk",
     "separable",
     "cos-power:n=4",

@@ -8,6 +8,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 const char mc_csv_header[] =
@@ -82,6 +83,10 @@ FILE *mc_atomic_open(const char *path, char **tmp_path, mc_error *err)
         free(tmp);
         return NULL;
     }
+    /* mkstemp creates the file 0600; an output gets the mode open() would give. */
+    mode_t mask = umask(0);
+    umask(mask);
+    fchmod(fd, 0666 & ~mask);
     FILE *f = fdopen(fd, "w");
     if (!f) {
         mc_error_set(err, MC_EIO, "%s: cannot write: %s", path, strerror(errno));
