@@ -1,0 +1,128 @@
+/* cmd_reference.c: `mcvar reference SCENE [--spp N] [-m M] [-e SPEC] [-s SEED]
+ * [-t THREADS] [-o FILE.exr]`: a converged reference image with its per-pixel
+ * standard error, which render and sweep use for bias where no analytic value
+ * exists (register it with `mcvar render --reference FILE`, or put it at
+ * $MCVAR_REFERENCE_DIR/NAME.ref.exr, where every pixel integrand of scene NAME
+ * finds it).
+ *
+ * Each pixel and channel gets M replicates of N / M samples of the estimator
+ * (default mis, the integrand's [light, brdf] with the balance heuristic); its
+ * value is their mean and its standard error S / sqrt(M). Pixels where
+ * Lambert's formula applies (pixel.h) are exact, with standard error 0. The
+ * default seed differs from render's, so that a reference and the renders it
+ * judges are independent.
+ *
+ * Output: FILE.exr (default NAME.ref.exr) with FLOAT channels R, G, B and
+ * stderr.R, stderr.G, stderr.B, through a temporary file and a rename. */
+#include "bench/commands.h"
+
+#include <math.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "bench/render.h"
+#include "integrands/pixel/pixel.h"
+#include "reports/exr.h"
+
+enum { REFERENCE_SEED = 271828182 };
+
+static const char reference_usage[] = "usage: mcvar reference SCENE [--spp N] [-m M] [-e SPEC] "
+                                      "[-s SEED] [-t THREADS] [-o FILE.exr]";
+
+int mc_cmd_reference(int argc, char **argv)
+{
+    mc_render_options opt = {.estimator = "mis", .replicates = 16, .seed = REFERENCE_SEED,
+                             .spp = 4096, .analytic = true};
+    const char *out = NULL;
+    int rc = mc_render_parse_common("reference", argc, argv, &opt, &out, NULL, NULL);
+    if (rc) {
+        fprintf(stderr, "%s\n", reference_usage);
+        return rc;
+    }
+    if (opt.spp < opt.replicates) {
+        fprintf(stderr, "mcvar reference: --spp %llu is fewer than the %llu replicates\n%s\n",
+                (unsigned long long)opt.spp, (unsigned long long)opt.replicates, reference_usage);
+        return MC_EUSAGE;
+    }
+    uint64_t total = opt.spp;
+    opt.spp = total / opt.replicates;
+    char *name = mc_pixel_scene_short_name(opt.scene);
+    char *path = NULL;
+    if (!out) {
+        size_t len = strlen(name) + 16;
+        path = malloc(len);
+        snprintf(path, len, "%s.ref.exr", name);
+        out = path;
+    }
+    /* The scene first (a usage error), then the output's folder, before the
+     * long render. */
+    mc_error err;
+    const mc_pixel_scene *ps;
+    if (mc_pixel_scene_get(opt.scene, &ps, &err)) {
+        fprintf(stderr, "mcvar reference: %s\n", err.msg);
+        free(name);
+        free(path);
+        return MC_EUSAGE;
+    }
+    char *slash = strrchr(out, '/');
+    if (slash) {
+        char *folder = strndup(out, (size_t)(slash - out) + (slash == out));
+        struct stat st;
+        bool ok = stat(folder, &st) == 0 && S_ISDIR(st.st_mode);
+        if (!ok)
+            fprintf(stderr, "mcvar reference: %s: no such folder for %s\n", folder, out);
+        free(folder);
+        if (!ok) {
+            free(name);
+            free(path);
+            return MC_EIO;
+        }
+    }
+    mc_render_result r;
+    mc_status s = mc_render_image(&opt, &r, &err);
+    if (s) {
+        fprintf(stderr, "mcvar reference: %s\n", err.msg);
+        free(name);
+        free(path);
+        return s;
+    }
+    mc_exr_image img;
+    s = mc_exr_image_init(&img, r.width, r.height, &err);
+    static const char *const names[3] = {"R", "G", "B"};
+    static const char *const se_names[3] = {"stderr.R", "stderr.G", "stderr.B"};
+    size_t n = (size_t)r.width * (size_t)r.height, exact = 0;
+    double se_sum = 0.0;
+    for (int c = 0; c < 3 && !s; c++) {
+        float *mean = mc_exr_add_channel(&img, names[c]);
+        float *se = mc_exr_add_channel(&img, se_names[c]);
+        if (!mean || !se) {
+            s = mc_error_set(&err, MC_EIO, "out of memory");
+            break;
+        }
+        for (size_t i = 0; i < n; i++) {
+            bool analytic = r.variance[c][i] == 0.0 && r.reference_stderr[c][i] == 0.0;
+            mean[i] = (float)r.mean[c][i];
+            se[i] = analytic ? 0.0f : (float)sqrt(r.variance[c][i] / (double)opt.replicates);
+            exact += analytic;
+            se_sum += se[i];
+        }
+    }
+    if (!s)
+        s = mc_exr_write(out, &img, &err);
+    if (s)
+        fprintf(stderr, "mcvar reference: %s\n", err.msg);
+    else
+        printf("%s: %d x %d, %s, %llu samples per pixel and channel (%llu x %llu); "
+               "%zu of %zu pixel channels exact; mean stderr %.3g; %.2f s\nwrote %s\n",
+               opt.scene, r.width, r.height, r.estimator, (unsigned long long)total,
+               (unsigned long long)opt.replicates, (unsigned long long)opt.spp, exact, 3 * n,
+               se_sum / (3.0 * (double)n), r.wall_seconds, out);
+    mc_exr_image_free(&img);
+    mc_render_result_free(&r);
+    free(name);
+    free(path);
+    return s;
+}

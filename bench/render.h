@@ -1,0 +1,57 @@
+/* render.h: the image loop shared by `mcvar render`, `mcvar reference` and the
+ * shadow-ray benchmark (bench/cmd_render.c). Every pixel and channel (R, G, B)
+ * is one cell run by the driver; see cmd_render.c for the outputs. */
+#ifndef MC_RENDER_H
+#define MC_RENDER_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "core/error.h"
+#include "integrands/integrand.h"
+#include "reports/row.h"
+
+typedef struct mc_render_options {
+    const char *scene;         /* built-in name or .pbrt path */
+    const char *estimator;     /* estimator spec */
+    uint64_t spp;              /* n per estimate */
+    uint64_t replicates;       /* M >= 2 */
+    uint64_t seed;
+    int threads;
+    const char *reference_exr; /* a reference image to register first, or NULL */
+    bool analytic;             /* exact pixels (Lambert's formula) are filled, not sampled */
+} mc_render_options;
+
+typedef struct mc_render_result {
+    int width, height;
+    int dim;                   /* the pixel integrand's dim column */
+    char *estimator;           /* the canonical estimator spec */
+    /* per channel R, G, B: width * height values, top row first */
+    double *mean[3];           /* mean of the M replicate estimates */
+    double *variance[3];       /* S^2 of one estimate (spp samples) */
+    double *reference[3];      /* NaN where none */
+    double *reference_stderr[3];
+    bool has_reference;        /* every pixel has one */
+    mc_counters counters;
+    double cpu_seconds;        /* thread CPU time of the sampling, summed */
+    double wall_seconds;
+} mc_render_result;
+
+typedef struct mc_render_extra {
+    double mse, rel_mse, rays_per_second;
+} mc_render_extra;
+
+/* Render opt->scene; caller frees r with mc_render_result_free. */
+mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_error *err);
+void mc_render_result_free(mc_render_result *r);
+/* The image's render.csv row and extra columns (caller frees row with mc_row_free). */
+void mc_render_summary(const mc_render_options *opt, const mc_render_result *r, mc_row *row,
+                       mc_render_extra *extra);
+/* Parse SCENE -e --spp -m -s -t -o and the extra flags of a command (a
+ * NULL-terminated list; their values land in extra_values). Prints what is
+ * wrong and returns MC_EUSAGE. */
+int mc_render_parse_common(const char *cmd, int argc, char **argv, mc_render_options *opt,
+                           const char **out, const char *const *extra_flags,
+                           const char **extra_values);
+
+#endif

@@ -1,0 +1,552 @@
+/* pixel.c: the pixel integrand (pixel.h): outer stage = camera sample and
+ * first hit; inner stage = direct lighting over the hemisphere in solid angle,
+ * with the techniques uniform, cosine, brdf, light and light-solid-angle, and
+ * the factorization f = c * V (lecture: "Applications: Direct Lighting",
+ * "Sampling Strategies", "Multiple Importance Sampling").
+ *
+ * Why the light techniques' densities are consistent with the directional
+ * ones: x carries the emitter point y. A light sample at y on emitter A that
+ * hides behind emitter B has V = 0 (B blocks its shadow ray), so only samples
+ * whose y is the first surface along the direction contribute; a directional
+ * sample finds exactly that y (the first emitter along the ray, then V tells
+ * whether anything else is nearer). Both techniques report their density at
+ * the same (direction, y), so MIS weights sum to 1 wherever f != 0. */
+#include "integrands/pixel/pixel.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "integrands/pixel/brdf.h"
+#include "integrands/pixel/render.h"
+
+static const double pi = 3.14159265358979323846;
+static const double inv_pi = 0.31830988618379067154;
+static const double inv_two_pi = 0.15915494309189533577;
+
+enum { X_DIR = 0, X_POINT = 3, X_EMITTER = 6, X_COS_LIGHT = 7 };
+
+_Static_assert(sizeof(mc_pixel_ctx) <= MC_MAX_CTX, "the outer context must fit MC_MAX_CTX");
+_Static_assert((int)MC_PIXEL_DIM_X <= (int)MC_MAX_DIM_X, "x must fit MC_MAX_DIM_X");
+
+typedef struct pixel_data {
+    const mc_pixel_scene *ps;
+    int x, y;
+    mc_channel channel;
+    const double *w;             /* channel weights */
+    const mc_alias_table *choose; /* emitters by power in this channel */
+    bool fixed_hit;              /* d_outer == 0: the one context */
+    mc_pixel_ctx fixed;
+    mc_outer_result fixed_result;
+} pixel_data;
+
+static const mc_param pixel_params[] = {
+    {"scene", "name|path", "", "a built-in scene (mcvar list scenes) or a .pbrt file"},
+    {"x", "int", "", "pixel column, 0 at the left"},
+    {"y", "int", "", "pixel row, 0 at the top"},
+    {"channel", "name", "y", "y (Rec. 709 luminance), r, g or b"},
+    {NULL, NULL, NULL, NULL},
+};
+
+static const pixel_data *data_of(const mc_integrand *ig) { return ig->data; }
+
+/* The context: the outer stage's, or the one fixed at creation. NULL when the
+ * camera ray escaped (then every f is 0). */
+static const mc_pixel_ctx *context(const mc_integrand *ig, const void *ctx)
+{
+    const pixel_data *d = data_of(ig);
+    if (!ctx)
+        return d->fixed_hit ? &d->fixed : NULL;
+    const mc_pixel_ctx *c = ctx;
+    return c->material >= 0 ? c : NULL;
+}
+
+static void mark_none(double *x, mc_vec3 dir)
+{
+    x[X_DIR] = dir.x, x[X_DIR + 1] = dir.y, x[X_DIR + 2] = dir.z;
+    x[X_POINT] = x[X_POINT + 1] = x[X_POINT + 2] = 0.0;
+    x[X_EMITTER] = -1.0;
+    x[X_COS_LIGHT] = 0.0;
+}
+
+static void set_point(double *x, mc_vec3 dir, mc_vec3 y, int emitter, double cos_light)
+{
+    x[X_DIR] = dir.x, x[X_DIR + 1] = dir.y, x[X_DIR + 2] = dir.z;
+    x[X_POINT] = y.x, x[X_POINT + 1] = y.y, x[X_POINT + 2] = y.z;
+    x[X_EMITTER] = emitter;
+    x[X_COS_LIGHT] = cos_light;
+}
+
+static mc_vec3 x_dir(const double *x) { return mc_vec3_make(x[X_DIR], x[X_DIR + 1], x[X_DIR + 2]); }
+static mc_vec3 x_point(const double *x)
+{
+    return mc_vec3_make(x[X_POINT], x[X_POINT + 1], x[X_POINT + 2]);
+}
+
+/* A directional sample: which emitter does dir reach first, ignoring whatever
+ * else may block it (the emitters-only scene)? */
+static void trace_direction(const pixel_data *d, const mc_pixel_ctx *c, mc_vec3 dir, double *x,
+                            mc_counters *counters)
+{
+    if (!(mc_vec3_dot(dir, c->ng) > 0) || d->ps->lights.n == 0) {
+        mark_none(x, dir);
+        return;
+    }
+    mc_rt_hit hit;
+    counters->rays_brdf++;
+    if (!mc_rt_intersect_at(&d->ps->rt, true, c->origin, dir, INFINITY, c->time, &hit)) {
+        mark_none(x, dir);
+        return;
+    }
+    int e = mc_lights_emitter_of(&d->ps->lights, hit.shape, hit.prim);
+    set_point(x, dir, hit.p, e, -mc_vec3_dot(hit.n, dir));
+}
+
+/* ---- the outer stage ------------------------------------------------------- */
+
+static mc_outer_result camera_stage(const mc_integrand *ig, const double *u, mc_pixel_ctx *c,
+                                    mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_scene *ps = d->ps;
+    mc_vec3 org, dir;
+    double weight, time;
+    mc_pixel_camera_ray(ps, d->x, d->y, u, &org, &dir, &weight, &time);
+    if (!mc_pixel_first_hit(ps, org, dir, weight, time, c, counters)) {
+        c->material = -1;
+        return (mc_outer_result){0.0, true};
+    }
+    double rgb[3];
+    mc_pixel_term_rgb(ps, c, rgb, counters);
+    double term = weight * (d->w[0] * rgb[0] + d->w[1] * rgb[1] + d->w[2] * rgb[2]);
+    const mc_material *m = &ps->scene.materials[c->material];
+    double reflect = 0.0;
+    for (int k = 0; k < 3; k++)
+        reflect += d->w[k] * (m->kd[k] + (m->kind == MC_MATERIAL_PHONG ? m->ks[k] : 0.0));
+    /* Nothing to reflect in this channel, or nothing to light the point. */
+    bool inner_zero = ps->lights.n == 0 || !(reflect > 0) || weight == 0;
+    return (mc_outer_result){term, inner_zero};
+}
+
+static mc_outer_result pixel_outer(const mc_integrand *ig, const double *u, void *ctx,
+                                   mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    if (ig->d_outer == 0) {
+        /* Deterministic: the context fixed at creation. */
+        *(mc_pixel_ctx *)ctx = d->fixed;
+        if (!d->fixed_hit)
+            ((mc_pixel_ctx *)ctx)->material = -1;
+        return d->fixed_result;
+    }
+    return camera_stage(ig, u, ctx, counters);
+}
+
+/* ---- f = c * V ------------------------------------------------------------- */
+
+/* c: the unoccluded contribution w f_r Le cos of point x. */
+static double contribution(const pixel_data *d, const mc_pixel_ctx *c, const double *x)
+{
+    int ei = (int)x[X_EMITTER];
+    if (ei < 0)
+        return 0.0;
+    mc_vec3 wi = x_dir(x);
+    double cos_s = mc_vec3_dot(c->ns, wi);
+    if (!(mc_vec3_dot(c->ng, wi) > 0) || !(cos_s > 0))
+        return 0.0;
+    const mc_emitter *e = &d->ps->lights.emitters[ei];
+    mc_vec3 y = x_point(x);
+    if (e->kind == MC_SHAPE_SPHERE) {
+        /* The hidden half of a sphere, seen from outside: V = 0 known without a ray. */
+        mc_vec3 out = mc_vec3_sub(y, e->center);
+        if (mc_vec3_dot(out, mc_vec3_sub(c->p, y)) <= 0 &&
+            mc_vec3_dot(mc_vec3_sub(c->p, e->center), mc_vec3_sub(c->p, e->center)) >
+                e->radius * e->radius)
+            return 0.0;
+    }
+    mc_vec3 wl = mc_vec3_neg(wi);
+    if (!e->twosided && mc_vec3_dot(mc_emitter_normal(e, y), wl) <= 0)
+        return 0.0;
+    double f[3];
+    mc_brdf_eval(&d->ps->scene.materials[c->material], c->ns, c->wo, wi, f);
+    double sum = 0.0;
+    for (int k = 0; k < 3; k++)
+        sum += d->w[k] * f[k] * e->L[k];
+    return c->weight * sum * cos_s;
+}
+
+/* The shadow ray from the shading point to the emitter point of x. */
+static void shadow_segment(const pixel_data *d, const mc_pixel_ctx *c, const double *x,
+                           float org[3], float target[3])
+{
+    const mc_emitter *e = &d->ps->lights.emitters[(int)x[X_EMITTER]];
+    mc_vec3 y = x_point(x);
+    mc_vec3 nl = mc_emitter_normal(e, y);
+    if (mc_vec3_dot(nl, mc_vec3_sub(c->p, y)) < 0)
+        nl = mc_vec3_neg(nl);
+    memcpy(org, c->origin, 3 * sizeof(float));
+    mc_rt_offset(y, nl, target);
+}
+
+static double visibility(const pixel_data *d, const mc_pixel_ctx *c, const double *x,
+                         mc_counters *counters)
+{
+    if (!(d->ps->effects & MC_EFFECT_OCCLUDERS))
+        return 1.0;
+    float org[3], target[3];
+    shadow_segment(d, c, x, org, target);
+    counters->rays_shadow++;
+    return mc_rt_occluded_at(&d->ps->rt, org, target, c->time) ? 0.0 : 1.0;
+}
+
+static void pixel_eval(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
+                       double *f, mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++) {
+        const double *xi = x + i * MC_PIXEL_DIM_X;
+        double v = c ? contribution(d, c, xi) : 0.0;
+        if (v != 0.0)
+            v *= visibility(d, c, xi, counters);
+        f[i] = v;
+    }
+}
+
+static void pixel_eval_cheap(const mc_integrand *ig, const void *ctx, const double *x,
+                             size_t count, double *cv, mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++)
+        cv[i] = c ? contribution(d, c, x + i * MC_PIXEL_DIM_X) : 0.0;
+}
+
+static double pixel_eval_visibility(const mc_integrand *ig, const void *ctx, const double *x,
+                                    mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *c = context(ig, ctx);
+    if (!c || (int)x[X_EMITTER] < 0)
+        return 0.0;
+    return visibility(d, c, x, counters);
+}
+
+bool mc_pixel_shadow_ray(const mc_integrand *ig, const void *ctx, const double *x, float org[3],
+                         float target[3], double *time)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *c = context(ig, ctx);
+    if (!c || !(d->ps->effects & MC_EFFECT_OCCLUDERS) || contribution(d, c, x) == 0.0)
+        return false;
+    shadow_segment(d, c, x, org, target);
+    *time = c->time;
+    return true;
+}
+
+/* ---- techniques ------------------------------------------------------------ */
+
+static void uniform_sample(const mc_integrand *ig, const void *ctx, const double *u, size_t count,
+                           double *x, double *pdf, mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++) {
+        double *xi = x + i * MC_PIXEL_DIM_X;
+        mc_vec3 l = mc_sample_hemisphere_uniform((mc_vec2){u[2 * i], u[2 * i + 1]});
+        /* cos theta = 0 (u = 0 exactly) is the domain's boundary: not made. */
+        pdf[i] = l.z > 0 ? inv_two_pi : 0.0;
+        if (!c) {
+            mark_none(xi, l);
+            continue;
+        }
+        trace_direction(d, c, mc_vec3_combine(c->gt, l.x, c->gb, l.y, c->ng, l.z), xi, counters);
+    }
+}
+
+static void uniform_pdf(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
+                        double *pdf, mc_counters *counters)
+{
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++)
+        pdf[i] = c && mc_vec3_dot(x_dir(x + i * MC_PIXEL_DIM_X), c->ng) > 0 ? inv_two_pi : 0.0;
+}
+
+static void cosine_sample(const mc_integrand *ig, const void *ctx, const double *u, size_t count,
+                          double *x, double *pdf, mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++) {
+        double *xi = x + i * MC_PIXEL_DIM_X;
+        mc_vec3 l = mc_sample_hemisphere_cosine((mc_vec2){u[2 * i], u[2 * i + 1]});
+        if (!c) {
+            mark_none(xi, l);
+            pdf[i] = l.z * inv_pi;
+            continue;
+        }
+        mc_vec3 wi = mc_vec3_combine(c->st, l.x, c->sb, l.y, c->ns, l.z);
+        /* Below the geometric hemisphere: outside the domain, not made. */
+        pdf[i] = mc_vec3_dot(wi, c->ng) > 0 ? fmax(0.0, mc_vec3_dot(wi, c->ns)) * inv_pi : 0.0;
+        trace_direction(d, c, wi, xi, counters);
+    }
+}
+
+static void cosine_pdf(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
+                       double *pdf, mc_counters *counters)
+{
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++) {
+        mc_vec3 wi = x_dir(x + i * MC_PIXEL_DIM_X);
+        pdf[i] = c && mc_vec3_dot(wi, c->ng) > 0 ? fmax(0.0, mc_vec3_dot(wi, c->ns)) * inv_pi : 0.0;
+    }
+}
+
+static void brdf_sample(const mc_integrand *ig, const void *ctx, const double *u, size_t count,
+                        double *x, double *pdf, mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++) {
+        double *xi = x + i * MC_PIXEL_DIM_X;
+        if (!c) {
+            mark_none(xi, mc_vec3_make(0, 0, 1));
+            pdf[i] = 0.0;
+            continue;
+        }
+        const mc_material *m = &d->ps->scene.materials[c->material];
+        double p;
+        mc_vec3 wi = mc_brdf_sample(m, d->w, c->ns, c->wo, (mc_vec2){u[2 * i], u[2 * i + 1]}, &p);
+        pdf[i] = mc_vec3_dot(wi, c->ng) > 0 ? p : 0.0;
+        trace_direction(d, c, wi, xi, counters);
+    }
+}
+
+static void brdf_pdf(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
+                     double *pdf, mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++) {
+        mc_vec3 wi = x_dir(x + i * MC_PIXEL_DIM_X);
+        pdf[i] = c && mc_vec3_dot(wi, c->ng) > 0
+                     ? mc_brdf_pdf(&d->ps->scene.materials[c->material], d->w, c->ns, c->wo, wi)
+                     : 0.0;
+    }
+}
+
+/* The density of the light techniques at x (solid_angle: spheres by cone). */
+static double light_density(const pixel_data *d, const mc_pixel_ctx *c, const double *x,
+                            bool solid_angle)
+{
+    int ei = (int)x[X_EMITTER];
+    mc_vec3 wi = x_dir(x);
+    if (!c || ei < 0 || !(mc_vec3_dot(wi, c->ng) > 0))
+        return 0.0;
+    const mc_emitter *e = &d->ps->lights.emitters[ei];
+    double pmf = d->choose->pmf[ei];
+    if (solid_angle && e->kind == MC_SHAPE_SPHERE)
+        return pmf * mc_emitter_cone_density(e, c->p); /* x's direction meets the sphere */
+    mc_vec3 r = mc_vec3_sub(x_point(x), c->p);
+    return mc_area_to_solid_angle_pdf(pmf / e->area, mc_vec3_dot(r, r), x[X_COS_LIGHT]);
+}
+
+static void light_sample_any(const mc_integrand *ig, const void *ctx, const double *u,
+                             size_t count, double *x, double *pdf, bool solid_angle)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++) {
+        const double *ui = u + 3 * i;
+        double *xi = x + i * MC_PIXEL_DIM_X;
+        double pmf;
+        size_t ei = mc_alias_table_sample(d->choose, ui[0], &pmf, NULL);
+        const mc_emitter *e = &d->ps->lights.emitters[ei];
+        if (!c) {
+            mark_none(xi, mc_vec3_make(0, 0, 1));
+            pdf[i] = 0.0;
+            continue;
+        }
+        mc_vec2 uv = {ui[1], ui[2]};
+        mc_vec3 y, wi;
+        if (solid_angle && e->kind == MC_SHAPE_SPHERE) {
+            double p;
+            wi = mc_emitter_sample_cone(e, c->p, uv, &y, &p);
+        } else {
+            y = mc_emitter_sample_area(e, uv);
+            wi = mc_vec3_normalize(mc_vec3_sub(y, c->p));
+        }
+        set_point(xi, wi, y, (int)ei, -mc_vec3_dot(mc_emitter_normal(e, y), wi));
+        pdf[i] = light_density(d, c, xi, solid_angle);
+        if (!(pdf[i] > 0))
+            xi[X_EMITTER] = -1.0; /* not made: outside the domain, or no density */
+    }
+}
+
+static void light_sample(const mc_integrand *ig, const void *ctx, const double *u, size_t count,
+                         double *x, double *pdf, mc_counters *counters)
+{
+    light_sample_any(ig, ctx, u, count, x, pdf, false);
+}
+
+static void light_pdf(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
+                      double *pdf, mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++)
+        pdf[i] = light_density(d, c, x + i * MC_PIXEL_DIM_X, false);
+}
+
+static void light_sa_sample(const mc_integrand *ig, const void *ctx, const double *u, size_t count,
+                            double *x, double *pdf, mc_counters *counters)
+{
+    light_sample_any(ig, ctx, u, count, x, pdf, true);
+}
+
+static void light_sa_pdf(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
+                         double *pdf, mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++)
+        pdf[i] = light_density(d, c, x + i * MC_PIXEL_DIM_X, true);
+}
+
+/* ---- creation -------------------------------------------------------------- */
+
+static mc_technique technique(const char *name, int dim_u,
+                              void (*sample)(const mc_integrand *, const void *, const double *,
+                                             size_t, double *, double *, mc_counters *),
+                              void (*pdf)(const mc_integrand *, const void *, const double *,
+                                          size_t, double *, mc_counters *))
+{
+    return (mc_technique){.name = name, .dim_u = dim_u, .identity = false, .sample = sample,
+                          .pdf = pdf, .second_moment = NAN};
+}
+
+static void set_reference(mc_integrand *ig, const pixel_data *d)
+{
+    const mc_pixel_scene *ps = d->ps;
+    double rgb[3];
+    if (mc_pixel_analytic(ps, d->x, d->y, rgb)) {
+        ig->has_reference = true;
+        ig->reference = d->w[0] * rgb[0] + d->w[1] * rgb[1] + d->w[2] * rgb[2];
+        ig->reference_stderr = 0.0;
+        return;
+    }
+    if (!ps->reference[0])
+        return;
+    size_t i = (size_t)d->y * (size_t)ps->scene.xres + (size_t)d->x;
+    double value = 0.0, var = 0.0;
+    for (int k = 0; k < 3; k++) {
+        value += d->w[k] * ps->reference[k][i];
+        /* The reference estimates its channels independently. */
+        var += d->w[k] * d->w[k] * (double)ps->reference_stderr[k][i] * ps->reference_stderr[k][i];
+    }
+    ig->has_reference = true;
+    ig->reference = value;
+    ig->reference_stderr = sqrt(var);
+}
+
+static mc_status require_int(const mc_spec *spec, const char *key, long hi, long *out,
+                             mc_error *err)
+{
+    if (!mc_spec_find(spec, key))
+        return mc_error_set(err, MC_EUSAGE, "integrand 'pixel' needs %s=N (0 to %ld)", key, hi);
+    return mc_spec_int(spec, key, 0, 0, hi, out, err);
+}
+
+static mc_status pixel_create(const mc_spec *spec, mc_integrand *ig, mc_error *err)
+{
+    const char *scene_name, *channel;
+    mc_status s = mc_spec_word(spec, "scene", NULL, NULL, &scene_name, err);
+    if (s)
+        return s;
+    if (!scene_name)
+        return mc_error_set(err, MC_EUSAGE, "integrand 'pixel' needs scene=NAME|PATH");
+    s = mc_spec_word(spec, "channel", "y", mc_channel_names, &channel, err);
+    if (s)
+        return s;
+    const mc_pixel_scene *ps;
+    s = mc_pixel_scene_get(scene_name, &ps, err);
+    if (s)
+        return s;
+    long x, y;
+    s = require_int(spec, "x", ps->scene.xres - 1, &x, err);
+    if (!s)
+        s = require_int(spec, "y", ps->scene.yres - 1, &y, err);
+    if (s)
+        return s;
+
+    pixel_data *d = calloc(1, sizeof *d);
+    if (!d)
+        return mc_error_set(err, MC_EIO, "out of memory");
+    d->ps = ps;
+    d->x = (int)x;
+    d->y = (int)y;
+    for (int k = 0; k < MC_N_CHANNELS; k++)
+        if (!strcmp(channel, mc_channel_names[k]))
+            d->channel = (mc_channel)k;
+    d->w = mc_channel_weights[d->channel];
+    d->choose = ps->lights.n ? &ps->lights.choose[d->channel] : NULL;
+    ig->data = d;
+
+    mc_strbuf sb = {0};
+    mc_strbuf_printf(&sb, "pixel:scene=%s,x=%d,y=%d,channel=%s", scene_name, d->x, d->y,
+                     mc_channel_names[d->channel]);
+    ig->canonical = mc_strbuf_take(&sb);
+
+    ig->d_outer = ps->d_outer;
+    ig->ctx_size = sizeof(mc_pixel_ctx);
+    ig->outer = pixel_outer;
+    ig->domain = "hemisphere";
+    ig->measure = 2.0 * pi;
+    ig->dim_x = MC_PIXEL_DIM_X;
+    ig->eval = pixel_eval;
+    int n = 0;
+    ig->techniques[n++] = technique("uniform", 2, uniform_sample, uniform_pdf);
+    ig->techniques[n++] = technique("cosine", 2, cosine_sample, cosine_pdf);
+    ig->techniques[n++] = technique("brdf", 2, brdf_sample, brdf_pdf);
+    if (ps->lights.n > 0) {
+        ig->techniques[n++] = technique("light", 3, light_sample, light_pdf);
+        if (ps->lights.has_sphere)
+            ig->techniques[n++] = technique("light-solid-angle", 3, light_sa_sample, light_sa_pdf);
+        ig->preferred_technique = 3;
+        ig->n_mis_default = 2;
+        ig->mis_default[0] = 3;
+        ig->mis_default[1] = 2;
+    } else {
+        /* No area light: the inner integral is 0 (point lights are in the term). */
+        ig->preferred_technique = 2;
+        ig->n_mis_default = 2;
+        ig->mis_default[0] = 2;
+        ig->mis_default[1] = 1;
+    }
+    ig->n_techniques = n;
+    ig->eval_cheap = pixel_eval_cheap;
+    ig->eval_visibility = pixel_eval_visibility;
+    ig->stratified_slope = 0.0;
+
+    if (ig->d_outer == 0) {
+        mc_counters unused = {0};
+        d->fixed_result = camera_stage(ig, NULL, &d->fixed, &unused);
+        d->fixed_hit = d->fixed.material >= 0;
+    }
+    set_reference(ig, d);
+    return MC_OK;
+}
+
+static void pixel_destroy(mc_integrand *ig)
+{
+    free(ig->data);
+    ig->data = NULL;
+}
+
+const mc_integrand_type mc_integrand_pixel = {
+    .name = "pixel",
+    .summary = "a rendered direct-lighting pixel: camera sample outside, the hemisphere inside",
+    .params = pixel_params,
+    .create = pixel_create,
+    .destroy = pixel_destroy,
+};

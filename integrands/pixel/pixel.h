@@ -1,0 +1,136 @@
+/* pixel.h: rendered direct-lighting pixels as integrands (DESIGN.md, "Pixels
+ * and scenes"; lecture: "Applications: Direct Lighting").
+ *
+ *   pixel:scene=NAME|PATH,x=X,y=Y[,channel=y|r|g|b]
+ *
+ * The value of pixel (X, Y) (Y = 0 the top row) of the scene's image in one
+ * channel (luminance Y with Rec. 709 weights unless `channel` says otherwise):
+ *
+ *   I = E_camera[ w (Le(x, wo) + sum_point f Ip cos / r^2 V)
+ *                 + w int_H f(wo, wi) Li(x, wi) cos theta dwi ]
+ *
+ * where the outer stage draws the camera sample (film position under the
+ * pixel filter, lens position) and finds the first hit x, w is the filter
+ * weight, and the inner integral is direct lighting from the area lights over
+ * the hemisphere of the geometric normal on the camera's side, in solid angle
+ * (measure 2 pi). Point lights are delta lights: no technique can sample them
+ * in solid angle, so the outer term adds each one exactly, with its shadow ray.
+ *
+ * Inner techniques (all densities in solid angle, so MIS combines any of them):
+ *   0 uniform            uniform over the hemisphere, 2 numbers
+ *   1 cosine             cosine-weighted about the shading normal, 2 numbers
+ *   2 brdf               the material's sampling routine (brdf.h), 2 numbers
+ *   3 light              an emitter by power, a point on it by area, 3 numbers
+ *   4 light-solid-angle  the same, but spheres by the cone they subtend
+ * (the light techniques exist when the scene has area lights;
+ * light-solid-angle when one of them is a sphere). preferred: light;
+ * MIS default: [light, brdf].
+ *
+ * A point x of the inner domain is 8 numbers: the direction (3), the point y
+ * on the emitter the direction reaches (3), the emitter index (-1 for none) and
+ * cos theta_l at y. Directional techniques find y with a ray against the
+ * emitters alone (counted in rays_brdf); light techniques know it. Then
+ *   f = c * V,  c = w f_r(wo, wi) Le(y, -wi) cos theta  (0 for a sphere's
+ *   hidden side), V = the shadow ray from x to y (rays_shadow),
+ * which is the factorization roulette uses. When the scene has no occluders
+ * (the effect set, below) V is 1 and no shadow ray is traced.
+ *
+ * Effects (DESIGN.md): derived from the scene. The outer stage has 2 numbers
+ * for antialiasing (a filter of non-zero radius), 2 for depth of field (a lens
+ * of non-zero radius): with neither, d_outer is 0, the camera ray is traced
+ * once at creation and the outer stage is deterministic.
+ *
+ * Reference: exact where the scene allows (d_outer 0, no occluders, a Lambert
+ * surface, polygonal or fully visible spherical emitters: Lambert's formula,
+ * lights.h); otherwise from a reference image registered for the scene
+ * (mc_pixel_set_reference, or $MCVAR_REFERENCE_DIR/NAME.ref.exr as written by
+ * `mcvar reference`), with its standard error.
+ *
+ * Scenes are loaded once per process and shared (a cache by name); all
+ * callbacks are reentrant. */
+#ifndef MC_PIXEL_H
+#define MC_PIXEL_H
+
+#include <stdbool.h>
+#include <stdio.h>
+
+#include "core/error.h"
+#include "core/warp.h"
+#include "integrands/integrand.h"
+#include "integrands/pixel/lights.h"
+#include "integrands/pixel/rt.h"
+#include "integrands/pixel/scene.h"
+
+extern const mc_integrand_type mc_integrand_pixel;
+
+/* The effect set of a scene. */
+enum {
+    MC_EFFECT_ANTIALIASING = 1 << 0,  /* a pixel filter of non-zero radius */
+    MC_EFFECT_DEPTH_OF_FIELD = 1 << 1, /* a thin lens of non-zero radius */
+    MC_EFFECT_MOTION_BLUR = 1 << 2,   /* a moving camera or shape over an open shutter */
+    MC_EFFECT_AREA_LIGHTS = 1 << 3,
+    MC_EFFECT_DELTA_LIGHTS = 1 << 4,  /* point lights */
+    MC_EFFECT_GLOSSY = 1 << 5,        /* a Phong material with a specular lobe */
+    MC_EFFECT_OCCLUDERS = 1 << 6,     /* something may block a shadow ray */
+    MC_N_EFFECTS = 7,
+};
+/* The name of effect bit i ("antialiasing", ...). */
+const char *mc_effect_name(int i);
+
+/* Dimensions of x in the inner domain. */
+enum { MC_PIXEL_DIM_X = 8 };
+
+/* A scene prepared for rendering: parsed, its Embree scenes built, its
+ * emitters collected. Shared by every pixel of the scene; never freed before
+ * the process ends (mc_pixel_cache_clear, run at exit). */
+typedef struct mc_pixel_scene {
+    char *key;               /* the name or path it was asked for */
+    mc_scene scene;
+    mc_rt rt;
+    mc_lights lights;
+    unsigned effects;
+    int d_outer;
+    /* camera: raster (px, py) -> camera direction (sx tan, sy tan, 1) */
+    double screen[4];        /* x min, x max, y min, y max of the screen window */
+    double tan_half_fov;
+    /* filter sampling along each axis (gaussian and mitchell: tabulated |f|,
+     * sampled in O(1) by an alias table) */
+    mc_alias_table filter_table[2];
+    double filter_integral[2];
+    double filter_cut[2];    /* gaussian: exp(-r^2 / (2 sigma^2)), subtracted at every x */
+    /* an optional reference image: per channel R, G, B, mean and stderr */
+    float *reference[3], *reference_stderr[3];
+    struct mc_pixel_scene *next;
+} mc_pixel_scene;
+
+/* The prepared scene for a built-in name or a .pbrt path (loaded on first use). */
+mc_status mc_pixel_scene_get(const char *name_or_path, const mc_pixel_scene **out, mc_error *err);
+/* Register a scene under name (for tests and generated scenes): it takes
+ * *scene over (and frees it on failure). MC_EUSAGE when name is taken. */
+mc_status mc_pixel_scene_add(const char *name, mc_scene *scene, mc_error *err);
+/* Register a reference image (channels R, G, B and stderr.R, stderr.G,
+ * stderr.B, as `mcvar reference` writes) for the pixels created after; call it
+ * before other threads create pixel integrands of that scene. */
+mc_status mc_pixel_set_reference(const char *name_or_path, const char *exr_path, mc_error *err);
+/* Free every prepared scene and the Embree device (registered with atexit). */
+void mc_pixel_cache_clear(void);
+
+/* The short name of a scene for file names: a built-in name, or a path's
+ * base name without its extension. Caller frees. */
+char *mc_pixel_scene_short_name(const char *name_or_path);
+
+/* The exact value of pixel (x, y) in RGB where Lambert's formula applies
+ * (see above); false when it does not. */
+bool mc_pixel_analytic(const mc_pixel_scene *ps, int x, int y, double rgb[3]);
+
+/* `mcvar info`: effects, layout, dims, then geometry counts. */
+void mc_pixel_print_info(const mc_pixel_scene *ps, FILE *out);
+
+/* The shadow ray that evaluating x in the context of pixel integrand ig would
+ * trace (for the ray benchmark): the segment and its shutter fraction (for
+ * mc_rt_occluded_at); false when none would be traced. ctx is the outer
+ * stage's context (NULL when d_outer is 0). */
+bool mc_pixel_shadow_ray(const mc_integrand *ig, const void *ctx, const double *x, float org[3],
+                         float target[3], double *time);
+
+#endif

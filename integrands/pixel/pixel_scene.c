@@ -1,0 +1,512 @@
+/* pixel_scene.c: prepared scenes, cached by name for the whole process; the
+ * effect set; reference images; the analytic reference; `mcvar info`.
+ *
+ * The occluder test is conservative: a scene has no occluders only when no
+ * shadow ray can be blocked, which this file proves in one simple case: at most
+ * one non-emitting shape, and it planar; at most one emitting shape, planar (a
+ * mesh whose vertices lie on one plane, or a disk) or a sphere, lying strictly
+ * on one side of the receiver's plane; and point lights only without area
+ * lights. A ray from a point of a plane to a point off it meets the plane once,
+ * a planar emitter meets its own shadow rays only at their ends, and a sphere's
+ * hidden half is excluded analytically (pixel.c), so V = 1 for every shadow ray
+ * there. Anything else has occluders. */
+#include "integrands/pixel/render.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "integrands/pixel/brdf.h"
+#include "reports/exr.h"
+
+static const char *const effect_names[MC_N_EFFECTS] = {
+    "antialiasing", "depth-of-field", "motion-blur", "area-lights",
+    "delta-lights", "glossy", "occluders",
+};
+
+const char *mc_effect_name(int i) { return i >= 0 && i < MC_N_EFFECTS ? effect_names[i] : "?"; }
+
+/* ---- the effect set ------------------------------------------------------- */
+
+/* Is shape s planar? Writes a point and unit normal of its plane. */
+static bool shape_plane(const mc_shape *s, mc_vec3 *q, mc_vec3 *m)
+{
+    if (s->kind == MC_SHAPE_DISK) {
+        *q = s->center0;
+        *m = mc_vec3_normalize(s->normal0);
+        return true;
+    }
+    if (s->kind != MC_SHAPE_MESH || s->n_triangles == 0)
+        return false;
+    /* The plane of the largest triangle, then every vertex checked against it. */
+    double best = 0.0, scale = 0.0;
+    for (size_t t = 0; t < s->n_triangles; t++) {
+        const uint32_t *v = s->indices + 3 * t;
+        mc_vec3 p[3];
+        for (int k = 0; k < 3; k++)
+            p[k] = mc_vec3_make(s->p0[3 * v[k]], s->p0[3 * v[k] + 1], s->p0[3 * v[k] + 2]);
+        mc_vec3 c = mc_vec3_cross(mc_vec3_sub(p[1], p[0]), mc_vec3_sub(p[2], p[0]));
+        double len = mc_vec3_length(c);
+        if (len > best) {
+            best = len;
+            *q = p[0];
+            *m = mc_vec3_scale(c, 1.0 / len);
+        }
+    }
+    if (!(best > 0))
+        return false;
+    for (size_t i = 0; i < s->n_vertices; i++) {
+        mc_vec3 p = mc_vec3_make(s->p0[3 * i], s->p0[3 * i + 1], s->p0[3 * i + 2]);
+        scale = fmax(scale, mc_vec3_length(mc_vec3_sub(p, *q)));
+    }
+    for (size_t i = 0; i < s->n_vertices; i++) {
+        mc_vec3 p = mc_vec3_make(s->p0[3 * i], s->p0[3 * i + 1], s->p0[3 * i + 2]);
+        if (fabs(mc_vec3_dot(*m, mc_vec3_sub(p, *q))) > 1e-9 * scale)
+            return false;
+    }
+    return true;
+}
+
+/* The sign (+1, -1) of the side of plane (q, m) that shape s lies on
+ * strictly, or 0 when it touches or crosses the plane. */
+static int side_of_plane(const mc_shape *s, mc_vec3 q, mc_vec3 m)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    if (s->kind == MC_SHAPE_MESH) {
+        for (size_t i = 0; i < s->n_vertices; i++) {
+            double h = mc_vec3_dot(m, mc_vec3_sub(mc_vec3_make(s->p0[3 * i], s->p0[3 * i + 1],
+                                                               s->p0[3 * i + 2]),
+                                                  q));
+            lo = fmin(lo, h);
+            hi = fmax(hi, h);
+        }
+    } else {
+        double h = mc_vec3_dot(m, mc_vec3_sub(s->center0, q));
+        double reach = s->radius;
+        if (s->kind == MC_SHAPE_DISK) {
+            double c = mc_vec3_dot(m, mc_vec3_normalize(s->normal0));
+            reach = s->radius * mc_safe_sqrt(1.0 - c * c);
+        }
+        lo = h - reach;
+        hi = h + reach;
+    }
+    return lo > 0 ? 1 : (hi < 0 ? -1 : 0);
+}
+
+static bool has_occluders(const mc_scene *s)
+{
+    int n_emit = 0, n_other = 0, emit = -1, other = -1;
+    for (size_t i = 0; i < s->n_shapes; i++) {
+        if (s->shapes[i].area_light >= 0) {
+            n_emit++;
+            emit = (int)i;
+        } else {
+            n_other++;
+            other = (int)i;
+        }
+    }
+    if (n_emit > 1 || n_other > 1 || (n_emit > 0 && s->n_point_lights > 0))
+        return true;
+    mc_vec3 q, m;
+    if (n_emit == 1 && s->shapes[emit].kind != MC_SHAPE_SPHERE &&
+        !shape_plane(&s->shapes[emit], &q, &m))
+        return true;
+    if (n_other == 1) {
+        if (!shape_plane(&s->shapes[other], &q, &m))
+            return true;
+        if (n_emit == 1 && side_of_plane(&s->shapes[emit], q, m) == 0)
+            return true;
+    }
+    return false;
+}
+
+static unsigned scene_effects(const mc_scene *s, const mc_lights *lights)
+{
+    unsigned e = 0;
+    if (s->filter.radius[0] > 0 || s->filter.radius[1] > 0)
+        e |= MC_EFFECT_ANTIALIASING;
+    if (s->camera.lens_radius > 0)
+        e |= MC_EFFECT_DEPTH_OF_FIELD;
+    bool moving = s->camera.moving;
+    for (size_t i = 0; i < s->n_shapes; i++)
+        moving |= s->shapes[i].moving;
+    if (moving && s->camera.shutter_close > s->camera.shutter_open)
+        e |= MC_EFFECT_MOTION_BLUR;
+    if (lights->n > 0)
+        e |= MC_EFFECT_AREA_LIGHTS;
+    if (s->n_point_lights > 0)
+        e |= MC_EFFECT_DELTA_LIGHTS;
+    for (size_t i = 0; i < s->n_shapes; i++) {
+        const mc_material *m = &s->materials[s->shapes[i].material];
+        if (m->kind == MC_MATERIAL_PHONG && (m->ks[0] > 0 || m->ks[1] > 0 || m->ks[2] > 0))
+            e |= MC_EFFECT_GLOSSY;
+    }
+    if (has_occluders(s))
+        e |= MC_EFFECT_OCCLUDERS;
+    return e;
+}
+
+/* ---- the cache ------------------------------------------------------------ */
+
+static pthread_mutex_t cache_lock = PTHREAD_MUTEX_INITIALIZER;
+static mc_pixel_scene *cache;
+static bool cache_registered;
+
+static void reference_free(mc_pixel_scene *ps)
+{
+    for (int c = 0; c < 3; c++) {
+        free(ps->reference[c]);
+        free(ps->reference_stderr[c]);
+        ps->reference[c] = ps->reference_stderr[c] = NULL;
+    }
+}
+
+static void prepared_free(mc_pixel_scene *ps)
+{
+    if (!ps)
+        return;
+    mc_rt_free(&ps->rt);
+    mc_lights_free(&ps->lights);
+    mc_pixel_filter_free(ps);
+    reference_free(ps);
+    mc_scene_free(&ps->scene);
+    free(ps->key);
+    free(ps);
+}
+
+void mc_pixel_cache_clear(void)
+{
+    pthread_mutex_lock(&cache_lock);
+    while (cache) {
+        mc_pixel_scene *next = cache->next;
+        prepared_free(cache);
+        cache = next;
+    }
+    mc_rt_device_release(); /* scenes before the device */
+    pthread_mutex_unlock(&cache_lock);
+}
+
+static mc_pixel_scene *cache_find(const char *key)
+{
+    for (mc_pixel_scene *ps = cache; ps; ps = ps->next)
+        if (!strcmp(ps->key, key))
+            return ps;
+    return NULL;
+}
+
+static mc_status check_scene(const mc_scene *s, mc_error *err)
+{
+    if (s->xres <= 0 || s->yres <= 0)
+        return mc_error_set(err, MC_EUSAGE, "%s: the image is %d x %d pixels", s->name, s->xres,
+                            s->yres);
+    if (!(s->camera.fov_deg > 0 && s->camera.fov_deg < 180))
+        return mc_error_set(err, MC_EUSAGE, "%s: the camera's fov %g is not in (0, 180)", s->name,
+                            s->camera.fov_deg);
+    for (size_t i = 0; i < s->n_shapes; i++) {
+        const mc_shape *sh = &s->shapes[i];
+        if (sh->material < 0 || (size_t)sh->material >= s->n_materials)
+            return mc_error_set(err, MC_EUSAGE, "%s: shape %zu has no material", s->name, i);
+        if (sh->kind == MC_SHAPE_MESH)
+            for (size_t t = 0; t < 3 * sh->n_triangles; t++)
+                if (sh->indices[t] >= sh->n_vertices)
+                    return mc_error_set(err, MC_EUSAGE, "%s:%d: vertex index %u out of range",
+                                        sh->file ? sh->file : s->name, sh->line, sh->indices[t]);
+    }
+    return MC_OK;
+}
+
+/* Read a reference image (channels R, G, B and stderr.R, .G, .B) into ps. */
+static mc_status load_reference(mc_pixel_scene *ps, const char *path, mc_error *err);
+
+static mc_status prepare(mc_pixel_scene *ps, mc_error *err)
+{
+    mc_status s = check_scene(&ps->scene, err);
+    if (!s)
+        s = mc_lights_init(&ps->lights, &ps->scene, err);
+    if (!s)
+        s = mc_rt_build(&ps->rt, &ps->scene, err);
+    if (s)
+        return s;
+    ps->effects = scene_effects(&ps->scene, &ps->lights);
+    for (size_t i = 0; i < ps->scene.n_shapes; i++)
+        if (ps->scene.shapes[i].moving && ps->scene.shapes[i].area_light >= 0)
+            return mc_error_set(err, MC_EUSAGE, "%s: shape %zu is an area light that moves; "
+                                "emitters must be static", ps->scene.name, i);
+    ps->d_outer = (ps->effects & MC_EFFECT_ANTIALIASING ? 2 : 0) +
+                  (ps->effects & MC_EFFECT_DEPTH_OF_FIELD ? 2 : 0) +
+                  (ps->effects & MC_EFFECT_MOTION_BLUR ? 1 : 0);
+    double aspect = (double)ps->scene.xres / ps->scene.yres;
+    if (aspect > 1) {
+        ps->screen[0] = -aspect, ps->screen[1] = aspect, ps->screen[2] = -1, ps->screen[3] = 1;
+    } else {
+        ps->screen[0] = -1, ps->screen[1] = 1, ps->screen[2] = -1 / aspect, ps->screen[3] = 1 / aspect;
+    }
+    ps->tan_half_fov = tan(ps->scene.camera.fov_deg * 3.14159265358979323846 / 360.0);
+    s = mc_pixel_filter_init(ps, err);
+    if (s)
+        return s;
+    const char *dir = getenv("MCVAR_REFERENCE_DIR");
+    if (dir && *dir) {
+        char *name = mc_pixel_scene_short_name(ps->key);
+        size_t len = strlen(dir) + strlen(name) + 16;
+        char *path = malloc(len);
+        snprintf(path, len, "%s/%s.ref.exr", dir, name);
+        struct stat st;
+        if (stat(path, &st) == 0)
+            s = load_reference(ps, path, err);
+        free(path);
+        free(name);
+    }
+    return s;
+}
+
+static void register_exit(void)
+{
+    if (!cache_registered) {
+        atexit(mc_pixel_cache_clear);
+        cache_registered = true;
+    }
+}
+
+/* Prepare *scene under key and put it in the cache (the lock is held). */
+static mc_status insert(const char *key, mc_scene *scene, const mc_pixel_scene **out, mc_error *err)
+{
+    mc_pixel_scene *ps = calloc(1, sizeof *ps);
+    if (!ps) {
+        mc_scene_free(scene);
+        return mc_error_set(err, MC_EIO, "out of memory");
+    }
+    ps->scene = *scene;
+    memset(scene, 0, sizeof *scene);
+    ps->key = strdup(key);
+    mc_status s = ps->key ? prepare(ps, err) : mc_error_set(err, MC_EIO, "out of memory");
+    if (s) {
+        prepared_free(ps);
+        return s;
+    }
+    register_exit();
+    ps->next = cache;
+    cache = ps;
+    if (out)
+        *out = ps;
+    return MC_OK;
+}
+
+mc_status mc_pixel_scene_get(const char *name_or_path, const mc_pixel_scene **out, mc_error *err)
+{
+    pthread_mutex_lock(&cache_lock);
+    mc_pixel_scene *found = cache_find(name_or_path);
+    mc_status s = MC_OK;
+    if (found) {
+        *out = found;
+    } else {
+        mc_scene scene;
+        memset(&scene, 0, sizeof scene);
+        s = mc_scene_load(name_or_path, &scene, NULL, NULL, err);
+        if (s)
+            mc_scene_free(&scene);
+        else
+            s = insert(name_or_path, &scene, out, err);
+    }
+    pthread_mutex_unlock(&cache_lock);
+    return s;
+}
+
+mc_status mc_pixel_scene_add(const char *name, mc_scene *scene, mc_error *err)
+{
+    pthread_mutex_lock(&cache_lock);
+    mc_status s;
+    if (cache_find(name)) {
+        mc_scene_free(scene);
+        s = mc_error_set(err, MC_EUSAGE, "a scene called '%s' is already loaded", name);
+    } else {
+        s = insert(name, scene, NULL, err);
+    }
+    pthread_mutex_unlock(&cache_lock);
+    return s;
+}
+
+static mc_status load_reference(mc_pixel_scene *ps, const char *path, mc_error *err)
+{
+    mc_exr_image img;
+    mc_status s = mc_exr_read(path, &img, err);
+    if (s) {
+        mc_exr_image_free(&img);
+        return s;
+    }
+    if (img.width != ps->scene.xres || img.height != ps->scene.yres) {
+        s = mc_error_set(err, MC_EUSAGE, "%s: the reference is %d x %d, the scene %d x %d", path,
+                         img.width, img.height, ps->scene.xres, ps->scene.yres);
+        mc_exr_image_free(&img);
+        return s;
+    }
+    static const char *const mean_names[3] = {"R", "G", "B"};
+    static const char *const se_names[3] = {"stderr.R", "stderr.G", "stderr.B"};
+    size_t n = (size_t)img.width * (size_t)img.height;
+    float *mean[3], *se[3];
+    for (int c = 0; c < 3; c++) {
+        mean[c] = mc_exr_find(&img, mean_names[c]);
+        se[c] = mc_exr_find(&img, se_names[c]);
+        if (!mean[c]) {
+            mc_exr_image_free(&img);
+            return mc_error_set(err, MC_EUSAGE, "%s: the reference has no channel %s", path,
+                                mean_names[c]);
+        }
+    }
+    reference_free(ps);
+    for (int c = 0; c < 3; c++) {
+        ps->reference[c] = malloc(n * sizeof(float));
+        ps->reference_stderr[c] = calloc(n, sizeof(float));
+        if (!ps->reference[c] || !ps->reference_stderr[c]) {
+            reference_free(ps);
+            mc_exr_image_free(&img);
+            return mc_error_set(err, MC_EIO, "out of memory");
+        }
+        memcpy(ps->reference[c], mean[c], n * sizeof(float));
+        if (se[c])
+            memcpy(ps->reference_stderr[c], se[c], n * sizeof(float));
+    }
+    mc_exr_image_free(&img);
+    return MC_OK;
+}
+
+mc_status mc_pixel_set_reference(const char *name_or_path, const char *exr_path, mc_error *err)
+{
+    const mc_pixel_scene *cps;
+    mc_status s = mc_pixel_scene_get(name_or_path, &cps, err);
+    if (s)
+        return s;
+    pthread_mutex_lock(&cache_lock);
+    s = load_reference((mc_pixel_scene *)cps, exr_path, err);
+    pthread_mutex_unlock(&cache_lock);
+    return s;
+}
+
+char *mc_pixel_scene_short_name(const char *name_or_path)
+{
+    const char *base = strrchr(name_or_path, '/');
+    base = base ? base + 1 : name_or_path;
+    char *name = strdup(base);
+    if (!name)
+        return NULL;
+    char *dot = strrchr(name, '.');
+    if (dot && dot != name && !strcmp(dot, ".pbrt"))
+        *dot = '\0';
+    return name;
+}
+
+/* ---- the analytic reference ----------------------------------------------- */
+
+bool mc_pixel_analytic(const mc_pixel_scene *ps, int x, int y, double rgb[3])
+{
+    if (ps->d_outer != 0 || (ps->effects & MC_EFFECT_OCCLUDERS))
+        return false;
+    mc_vec3 org, dir;
+    double weight, time;
+    mc_pixel_camera_ray(ps, x, y, NULL, &org, &dir, &weight, &time);
+    mc_pixel_ctx ctx;
+    mc_counters counters = {0};
+    if (!mc_pixel_first_hit(ps, org, dir, weight, time, &ctx, &counters)) {
+        rgb[0] = rgb[1] = rgb[2] = 0.0;
+        return true;
+    }
+    const mc_shape *hit_shape = &ps->scene.shapes[ctx.shape];
+    const mc_material *m = &ps->scene.materials[ctx.material];
+    if ((m->kind == MC_MATERIAL_PHONG && (m->ks[0] > 0 || m->ks[1] > 0 || m->ks[2] > 0)) ||
+        (hit_shape->kind == MC_SHAPE_MESH && hit_shape->n0))
+        return false;
+    mc_pixel_term_rgb(ps, &ctx, rgb, &counters);
+    for (size_t i = 0; i < ps->lights.n; i++) {
+        const mc_emitter *e = &ps->lights.emitters[i];
+        double g;
+        if (e->kind == MC_SHAPE_MESH) {
+            double h = mc_vec3_dot(e->n, mc_vec3_sub(ctx.p, e->v[0]));
+            double size = sqrt(e->area);
+            /* x on the emitter's own plane sees none of it; from behind a
+             * one-sided emitter, none of its light. */
+            if (fabs(h) <= 1e-12 * size || (!e->twosided && h <= 0))
+                continue;
+            g = mc_polygon_irradiance(ctx.p, ctx.ng, e->v, 3);
+        } else if (e->kind == MC_SHAPE_SPHERE) {
+            g = mc_sphere_irradiance(ctx.p, ctx.ng, e->center, e->radius);
+            if (isnan(g))
+                return false;
+            if (!e->twosided && e->reverse)
+                continue; /* emits inward only */
+        } else {
+            return false; /* no closed form for a disk here */
+        }
+        for (int c = 0; c < 3; c++)
+            rgb[c] += m->kd[c] / 3.14159265358979323846 * e->L[c] * g;
+    }
+    for (int c = 0; c < 3; c++)
+        rgb[c] *= ctx.weight;
+    return true;
+}
+
+/* ---- mcvar info ------------------------------------------------------------ */
+
+void mc_pixel_print_info(const mc_pixel_scene *ps, FILE *out)
+{
+    const mc_scene *s = &ps->scene;
+    fprintf(out, "effects:");
+    int shown = 0;
+    for (int i = 0; i < MC_N_EFFECTS; i++)
+        if (ps->effects & (1u << i)) {
+            fprintf(out, " %s", effect_names[i]);
+            shown++;
+        }
+    fprintf(out, "%s\n", shown ? "" : " none");
+    fprintf(out, "layout: outer [");
+    const char *sep = "";
+    if (ps->effects & MC_EFFECT_ANTIALIASING) {
+        fprintf(out, "film.x film.y");
+        sep = " ";
+    }
+    if (ps->effects & MC_EFFECT_DEPTH_OF_FIELD) {
+        fprintf(out, "%slens.u lens.v", sep);
+        sep = " ";
+    }
+    if (ps->effects & MC_EFFECT_MOTION_BLUR)
+        fprintf(out, "%stime", sep);
+    fprintf(out, "] inner uniform [dir.cos dir.phi]");
+    if (ps->lights.n > 0)
+        fprintf(out, " light [emitter point.u point.v]");
+    fprintf(out, "\n");
+    fprintf(out, "dims: %d\n", ps->d_outer + 2);
+    fprintf(out, "scene: %s\n", ps->key);
+    fprintf(out, "image: %d x %d\n", s->xres, s->yres);
+    static const char *const filters[] = {"box", "gaussian", "mitchell"};
+    fprintf(out, "filter: %s radius %g %g\n", filters[s->filter.kind], s->filter.radius[0],
+            s->filter.radius[1]);
+    fprintf(out, "camera: fov %g lens radius %g focal distance %g\n", s->camera.fov_deg,
+            s->camera.lens_radius, s->camera.focal_distance);
+    size_t meshes = 0, triangles = 0, spheres = 0, disks = 0;
+    for (size_t i = 0; i < s->n_shapes; i++) {
+        meshes += s->shapes[i].kind == MC_SHAPE_MESH;
+        triangles += s->shapes[i].kind == MC_SHAPE_MESH ? s->shapes[i].n_triangles : 0;
+        spheres += s->shapes[i].kind == MC_SHAPE_SPHERE;
+        disks += s->shapes[i].kind == MC_SHAPE_DISK;
+    }
+    fprintf(out, "shapes: %zu (meshes %zu with %zu triangles, spheres %zu, disks %zu)\n",
+            s->n_shapes, meshes, triangles, spheres, disks);
+    size_t diffuse = 0, phong = 0;
+    for (size_t i = 0; i < s->n_materials; i++) {
+        if (s->materials[i].kind == MC_MATERIAL_PHONG)
+            phong++;
+        else
+            diffuse++;
+    }
+    fprintf(out, "materials: %zu (diffuse %zu, phong %zu)\n", s->n_materials, diffuse, phong);
+    fprintf(out, "area lights: %zu (%zu emitting primitives)\n", s->n_area_lights, ps->lights.n);
+    fprintf(out, "point lights: %zu\n", s->n_point_lights);
+    fprintf(out, "techniques: uniform cosine brdf%s%s\n", ps->lights.n ? " light" : "",
+            ps->lights.has_sphere ? " light-solid-angle" : "");
+    fprintf(out, "reference: %s\n",
+            ps->reference[0] ? "image"
+            : (ps->d_outer == 0 && !(ps->effects & MC_EFFECT_OCCLUDERS)) ? "analytic where Lambert's formula applies"
+                                                                          : "none");
+}

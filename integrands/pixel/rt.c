@@ -1,0 +1,475 @@
+/* rt.c: Embree 3 scenes, analytic user geometry, and the robust ray offset (rt.h). */
+#include "integrands/pixel/rt.h"
+
+#include <assert.h>
+#include <float.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- the device ---------------------------------------------------------- */
+
+static pthread_once_t device_once = PTHREAD_ONCE_INIT;
+static RTCDevice device;
+static char device_message[256];
+
+static void device_error(void *user, enum RTCError code, const char *message)
+{
+    fprintf(stderr, "mcvar: embree error %d: %s\n", (int)code, message ? message : "(no message)");
+}
+
+static void device_create(void)
+{
+    device = rtcNewDevice("verbose=0");
+    if (!device) {
+        snprintf(device_message, sizeof device_message, "embree: rtcNewDevice failed (error %d)",
+                 (int)rtcGetDeviceError(NULL));
+        return;
+    }
+    rtcSetDeviceErrorFunction(device, device_error, NULL);
+}
+
+RTCDevice mc_rt_device(mc_error *err)
+{
+    pthread_once(&device_once, device_create);
+    if (!device)
+        mc_error_set(err, MC_EIO, "%s", device_message);
+    return device;
+}
+
+void mc_rt_device_release(void)
+{
+    if (device)
+        rtcReleaseDevice(device);
+    device = NULL;
+}
+
+/* ---- geometry helpers ---------------------------------------------------- */
+
+static mc_vec3 lerp3(mc_vec3 a, mc_vec3 b, double t)
+{
+    return mc_vec3_add(mc_vec3_scale(a, 1.0 - t), mc_vec3_scale(b, t));
+}
+
+/* Vertex i of a mesh at shutter fraction t. */
+static mc_vec3 vertex(const mc_shape *s, uint32_t i, double t)
+{
+    mc_vec3 a = mc_vec3_make(s->p0[3 * i], s->p0[3 * i + 1], s->p0[3 * i + 2]);
+    if (!s->moving || !s->p1 || t == 0.0)
+        return a;
+    return lerp3(a, mc_vec3_make(s->p1[3 * i], s->p1[3 * i + 1], s->p1[3 * i + 2]), t);
+}
+
+/* Vertex normal i of a mesh at shutter fraction t (not normalized). */
+static mc_vec3 vertex_normal(const mc_shape *s, uint32_t i, double t)
+{
+    mc_vec3 a = mc_vec3_make(s->n0[3 * i], s->n0[3 * i + 1], s->n0[3 * i + 2]);
+    if (!s->moving || !s->n1 || t == 0.0)
+        return a;
+    return lerp3(a, mc_vec3_make(s->n1[3 * i], s->n1[3 * i + 1], s->n1[3 * i + 2]), t);
+}
+
+mc_vec3 mc_rt_shape_normal(const mc_scene *scene, int shape, int prim, mc_vec3 p, double t)
+{
+    const mc_shape *s = &scene->shapes[shape];
+    mc_vec3 n;
+    bool moving = s->moving && t != 0.0;
+    switch (s->kind) {
+    case MC_SHAPE_MESH: {
+        const uint32_t *v = s->indices + 3 * (size_t)prim;
+        mc_vec3 p0 = vertex(s, v[0], t), p1 = vertex(s, v[1], t), p2 = vertex(s, v[2], t);
+        n = mc_vec3_normalize(mc_vec3_cross(mc_vec3_sub(p0, p2), mc_vec3_sub(p1, p2)));
+        if (s->n0) {
+            /* pbrt-v4: the geometric normal follows the shading normal's side. */
+            mc_vec3 ns = mc_vec3_make(0, 0, 0);
+            for (int k = 0; k < 3; k++)
+                ns = mc_vec3_add(ns, vertex_normal(s, v[k], t));
+            if (mc_vec3_dot(n, ns) < 0)
+                n = mc_vec3_neg(n);
+            return n;
+        }
+        break;
+    }
+    case MC_SHAPE_SPHERE:
+        n = mc_vec3_normalize(mc_vec3_sub(p, moving ? lerp3(s->center0, s->center1, t) : s->center0));
+        break;
+    case MC_SHAPE_DISK:
+    default:
+        n = mc_vec3_normalize(moving ? lerp3(s->normal0, s->normal1, t) : s->normal0);
+        break;
+    }
+    return s->reverse_orientation ? mc_vec3_neg(n) : n;
+}
+
+/* The shading normal at barycentrics (u, v) of triangle prim at shutter
+ * fraction t: the interpolated vertex normal, turned to n's side. */
+static mc_vec3 shading_normal(const mc_shape *s, int prim, double u, double v, double t, mc_vec3 n)
+{
+    if (s->kind != MC_SHAPE_MESH || !s->n0)
+        return n;
+    const uint32_t *idx = s->indices + 3 * (size_t)prim;
+    double w[3] = {1.0 - u - v, u, v};
+    mc_vec3 ns = mc_vec3_make(0, 0, 0);
+    for (int k = 0; k < 3; k++)
+        ns = mc_vec3_add(ns, mc_vec3_scale(vertex_normal(s, idx[k], t), w[k]));
+    ns = mc_vec3_normalize(ns);
+    if (mc_vec3_length(ns) == 0)
+        return n;
+    return mc_vec3_dot(ns, n) < 0 ? mc_vec3_neg(ns) : ns;
+}
+
+/* ---- analytic user geometry, intersected in double ----------------------- */
+
+/* The centre and unit normal of a sphere or disk at shutter fraction s. */
+static void analytic_pose(const mc_rt_analytic *a, double s, mc_vec3 *center, mc_vec3 *normal)
+{
+    if (!a->moving || s == 0.0) {
+        *center = a->center;
+        *normal = a->normal;
+        return;
+    }
+    *center = lerp3(a->center, a->center1, s);
+    *normal = mc_vec3_normalize(lerp3(a->normal, a->normal1, s));
+}
+
+/* Nearest t in (tnear, tfar) where o + t d meets the sphere or disk at
+ * shutter fraction s. The sphere uses the discriminant of Ray Tracing Gems
+ * ch. 7 (Haines et al., "Precision improvements for ray/sphere
+ * intersection"): r^2 - |f - (f.d/d.d) d|^2 keeps its precision when the
+ * sphere is small beside its distance. */
+static bool analytic_hit(const mc_rt_analytic *a, mc_vec3 o, mc_vec3 d, double tnear, double tfar,
+                         double s, double *t_out)
+{
+    mc_vec3 center, normal;
+    analytic_pose(a, s, &center, &normal);
+    if (a->kind == MC_SHAPE_SPHERE) {
+        mc_vec3 f = mc_vec3_sub(o, center);
+        double dd = mc_vec3_dot(d, d);
+        double b = -mc_vec3_dot(f, d);
+        mc_vec3 l = mc_vec3_add(f, mc_vec3_scale(d, b / dd));
+        double disc = dd * (a->radius * a->radius - mc_vec3_dot(l, l));
+        if (disc < 0)
+            return false;
+        double q = b + copysign(sqrt(disc), b);
+        double c = mc_vec3_dot(f, f) - a->radius * a->radius;
+        double t0 = q != 0 ? c / q : 0.0, t1 = q / dd;
+        if (t0 > t1) {
+            double tmp = t0;
+            t0 = t1;
+            t1 = tmp;
+        }
+        if (t0 > tnear && t0 < tfar) {
+            *t_out = t0;
+            return true;
+        }
+        if (t1 > tnear && t1 < tfar) {
+            *t_out = t1;
+            return true;
+        }
+        return false;
+    }
+    double denom = mc_vec3_dot(d, normal);
+    if (denom == 0)
+        return false;
+    double t = mc_vec3_dot(mc_vec3_sub(center, o), normal) / denom;
+    if (!(t > tnear && t < tfar))
+        return false;
+    mc_vec3 q = mc_vec3_sub(mc_vec3_add(o, mc_vec3_scale(d, t)), center);
+    if (mc_vec3_dot(q, q) > a->radius * a->radius)
+        return false;
+    *t_out = t;
+    return true;
+}
+
+static void analytic_bounds(const struct RTCBoundsFunctionArguments *args)
+{
+    const mc_rt_analytic *a = args->geometryUserPtr;
+    /* Both poses: the box holds the shape at every time of the shutter. */
+    double c0[3] = {a->center.x, a->center.y, a->center.z};
+    double c1[3] = {a->center1.x, a->center1.y, a->center1.z};
+    float lo[3], hi[3];
+    for (int k = 0; k < 3; k++) {
+        /* Round outward so the float box contains the double surface. */
+        lo[k] = nextafterf((float)(fmin(c0[k], c1[k]) - a->radius), -INFINITY);
+        hi[k] = nextafterf((float)(fmax(c0[k], c1[k]) + a->radius), INFINITY);
+    }
+    struct RTCBounds *b = args->bounds_o;
+    b->lower_x = lo[0], b->lower_y = lo[1], b->lower_z = lo[2];
+    b->upper_x = hi[0], b->upper_y = hi[1], b->upper_z = hi[2];
+}
+
+static void analytic_intersect(const struct RTCIntersectFunctionNArguments *args)
+{
+    assert(args->N == 1); /* only rtcIntersect1 is used */
+    if (!args->valid[0])
+        return;
+    const mc_rt_analytic *a = args->geometryUserPtr;
+    struct RTCRayHit *rh = (struct RTCRayHit *)args->rayhit;
+    struct RTCRay *ray = &rh->ray;
+    mc_vec3 o = mc_vec3_make(ray->org_x, ray->org_y, ray->org_z);
+    mc_vec3 d = mc_vec3_make(ray->dir_x, ray->dir_y, ray->dir_z);
+    double t;
+    if (!analytic_hit(a, o, d, ray->tnear, ray->tfar, ray->time, &t))
+        return;
+    ray->tfar = (float)t;
+    mc_vec3 center, normal;
+    analytic_pose(a, ray->time, &center, &normal);
+    mc_vec3 p = mc_vec3_add(o, mc_vec3_scale(d, t));
+    mc_vec3 n = a->kind == MC_SHAPE_SPHERE ? mc_vec3_sub(p, center) : normal;
+    rh->hit.Ng_x = (float)n.x;
+    rh->hit.Ng_y = (float)n.y;
+    rh->hit.Ng_z = (float)n.z;
+    rh->hit.u = 0.0f;
+    rh->hit.v = 0.0f;
+    rh->hit.primID = args->primID;
+    rh->hit.geomID = args->geomID;
+    rh->hit.instID[0] = args->context->instID[0];
+}
+
+static void analytic_occluded(const struct RTCOccludedFunctionNArguments *args)
+{
+    assert(args->N == 1); /* only rtcOccluded1 is used */
+    if (!args->valid[0])
+        return;
+    const mc_rt_analytic *a = args->geometryUserPtr;
+    struct RTCRay *ray = (struct RTCRay *)args->ray;
+    mc_vec3 o = mc_vec3_make(ray->org_x, ray->org_y, ray->org_z);
+    mc_vec3 d = mc_vec3_make(ray->dir_x, ray->dir_y, ray->dir_z);
+    double t;
+    if (analytic_hit(a, o, d, ray->tnear, ray->tfar, ray->time, &t))
+        ray->tfar = -INFINITY;
+}
+
+/* ---- building ------------------------------------------------------------ */
+
+static RTCGeometry new_geometry(RTCDevice dev, const mc_shape *s, mc_rt_analytic *a)
+{
+    RTCGeometry g;
+    if (s->kind == MC_SHAPE_MESH) {
+        g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+        if (!g)
+            return NULL;
+        bool moving = s->moving && s->p1;
+        if (moving)
+            rtcSetGeometryTimeStepCount(g, 2); /* the poses at s = 0 and s = 1 */
+        for (unsigned step = 0; step < (moving ? 2u : 1u); step++) {
+            const double *p = step ? s->p1 : s->p0;
+            float *v = rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, step, RTC_FORMAT_FLOAT3,
+                                               3 * sizeof(float), s->n_vertices);
+            if (!v) {
+                rtcReleaseGeometry(g);
+                return NULL;
+            }
+            for (size_t i = 0; i < 3 * s->n_vertices; i++)
+                v[i] = (float)p[i];
+        }
+        unsigned *idx = rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                3 * sizeof(unsigned), s->n_triangles);
+        if (!idx) {
+            rtcReleaseGeometry(g);
+            return NULL;
+        }
+        for (size_t i = 0; i < 3 * s->n_triangles; i++)
+            idx[i] = s->indices[i];
+    } else {
+        g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_USER);
+        if (!g)
+            return NULL;
+        a->kind = s->kind;
+        a->center = s->center0;
+        a->normal = mc_vec3_normalize(s->normal0);
+        a->moving = s->moving;
+        a->center1 = s->moving ? s->center1 : s->center0;
+        a->normal1 = s->moving ? mc_vec3_normalize(s->normal1) : a->normal;
+        a->radius = s->radius;
+        rtcSetGeometryUserPrimitiveCount(g, 1);
+        rtcSetGeometryUserData(g, a);
+        rtcSetGeometryBoundsFunction(g, analytic_bounds, NULL);
+        rtcSetGeometryIntersectFunction(g, analytic_intersect);
+        rtcSetGeometryOccludedFunction(g, analytic_occluded);
+    }
+    rtcCommitGeometry(g);
+    return g;
+}
+
+static mc_status check_device(RTCDevice dev, const char *what, mc_error *err)
+{
+    enum RTCError code = rtcGetDeviceError(dev);
+    if (code != RTC_ERROR_NONE)
+        return mc_error_set(err, MC_EIO, "embree: %s failed (error %d)", what, (int)code);
+    return MC_OK;
+}
+
+mc_status mc_rt_build(mc_rt *rt, const mc_scene *scene, mc_error *err)
+{
+    memset(rt, 0, sizeof *rt);
+    rt->scene = scene;
+    RTCDevice dev = mc_rt_device(err);
+    if (!dev)
+        return MC_EIO;
+    size_t n = scene->n_shapes;
+    rt->all_shape = calloc(n + 1, sizeof *rt->all_shape);
+    rt->emitter_shape = calloc(n + 1, sizeof *rt->emitter_shape);
+    rt->analytic = calloc(n + 1, sizeof *rt->analytic);
+    rt->all = rtcNewScene(dev);
+    rt->emitters = rtcNewScene(dev);
+    if (!rt->all_shape || !rt->emitter_shape || !rt->analytic || !rt->all || !rt->emitters) {
+        mc_rt_free(rt);
+        return mc_error_set(err, MC_EIO, "out of memory building the Embree scene");
+    }
+    rtcSetSceneFlags(rt->all, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneFlags(rt->emitters, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(rt->all, RTC_BUILD_QUALITY_HIGH);
+    for (size_t i = 0; i < n; i++) {
+        const mc_shape *s = &scene->shapes[i];
+        if (s->kind == MC_SHAPE_MESH && (s->n_triangles == 0 || s->n_vertices == 0))
+            continue;
+        for (int pass = 0; pass < 2; pass++) {
+            if (pass == 1 && s->area_light < 0)
+                break;
+            RTCGeometry g = new_geometry(dev, s, &rt->analytic[i]);
+            if (!g) {
+                mc_rt_free(rt);
+                return mc_error_set(err, MC_EIO, "embree: could not create the geometry of shape %zu",
+                                    i);
+            }
+            /* Attach, then release: the scene holds the reference now. */
+            unsigned id = rtcAttachGeometry(pass == 0 ? rt->all : rt->emitters, g);
+            rtcReleaseGeometry(g);
+            if (id >= n) {
+                mc_rt_free(rt);
+                return mc_error_set(err, MC_EIO, "embree: unexpected geometry id %u", id);
+            }
+            (pass == 0 ? rt->all_shape : rt->emitter_shape)[id] = (int)i;
+        }
+    }
+    rtcCommitScene(rt->all);
+    rtcCommitScene(rt->emitters);
+    mc_status s = check_device(dev, "building the scene", err);
+    if (s)
+        mc_rt_free(rt);
+    return s;
+}
+
+void mc_rt_free(mc_rt *rt)
+{
+    if (rt->all)
+        rtcReleaseScene(rt->all);
+    if (rt->emitters)
+        rtcReleaseScene(rt->emitters);
+    free(rt->all_shape);
+    free(rt->emitter_shape);
+    free(rt->analytic);
+    memset(rt, 0, sizeof *rt);
+}
+
+/* ---- queries ------------------------------------------------------------- */
+
+static void init_ray(struct RTCRay *ray, const float org[3], mc_vec3 dir, float tfar, double s)
+{
+    ray->org_x = org[0];
+    ray->org_y = org[1];
+    ray->org_z = org[2];
+    ray->tnear = 0.0f;
+    ray->dir_x = (float)dir.x;
+    ray->dir_y = (float)dir.y;
+    ray->dir_z = (float)dir.z;
+    ray->time = (float)s;
+    ray->tfar = tfar;
+    ray->mask = 0xffffffffu;
+    ray->id = 0;
+    ray->flags = 0;
+}
+
+bool mc_rt_intersect(const mc_rt *rt, bool emitters_only, const float org[3], mc_vec3 dir,
+                     double tfar, mc_rt_hit *hit)
+{
+    return mc_rt_intersect_at(rt, emitters_only, org, dir, tfar, 0.0, hit);
+}
+
+bool mc_rt_intersect_at(const mc_rt *rt, bool emitters_only, const float org[3], mc_vec3 dir,
+                        double tfar, double time, mc_rt_hit *hit)
+{
+    struct RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    struct RTCRayHit rh;
+    init_ray(&rh.ray, org, dir, tfar > FLT_MAX ? INFINITY : (float)tfar, time);
+    /* The float time Embree and the callbacks see, so the double hit agrees. */
+    time = rh.ray.time;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(emitters_only ? rt->emitters : rt->all, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+        return false;
+    int shape = (emitters_only ? rt->emitter_shape : rt->all_shape)[rh.hit.geomID];
+    const mc_shape *s = &rt->scene->shapes[shape];
+    hit->t = rh.ray.tfar;
+    hit->shape = shape;
+    hit->prim = (int)rh.hit.primID;
+    if (s->kind == MC_SHAPE_MESH) {
+        /* The point on the double triangle at Embree's barycentrics. */
+        const uint32_t *v = s->indices + 3 * (size_t)rh.hit.primID;
+        double u = rh.hit.u, w = rh.hit.v;
+        hit->p = mc_vec3_add(mc_vec3_add(mc_vec3_scale(vertex(s, v[0], time), 1.0 - u - w),
+                                         mc_vec3_scale(vertex(s, v[1], time), u)),
+                             mc_vec3_scale(vertex(s, v[2], time), w));
+        hit->n = mc_rt_shape_normal(rt->scene, shape, hit->prim, hit->p, time);
+        hit->ns = shading_normal(s, hit->prim, u, w, time, hit->n);
+    } else {
+        mc_vec3 o = mc_vec3_make(org[0], org[1], org[2]);
+        mc_vec3 d = mc_vec3_make((float)dir.x, (float)dir.y, (float)dir.z);
+        const mc_rt_analytic *a = &rt->analytic[shape];
+        double t = hit->t;
+        analytic_hit(a, o, d, 0.0, INFINITY, time, &t); /* the double t, not its float copy */
+        hit->t = t;
+        mc_vec3 center, normal;
+        analytic_pose(a, time, &center, &normal);
+        mc_vec3 p = mc_vec3_add(o, mc_vec3_scale(d, t));
+        if (s->kind == MC_SHAPE_SPHERE) /* project onto the sphere */
+            p = mc_vec3_add(center, mc_vec3_scale(mc_vec3_normalize(mc_vec3_sub(p, center)), s->radius));
+        else /* onto the disk's plane */
+            p = mc_vec3_sub(p, mc_vec3_scale(normal, mc_vec3_dot(mc_vec3_sub(p, center), normal)));
+        hit->p = p;
+        hit->n = mc_rt_shape_normal(rt->scene, shape, 0, p, time);
+        hit->ns = hit->n;
+    }
+    return true;
+}
+
+bool mc_rt_occluded(const mc_rt *rt, const float org[3], const float target[3])
+{
+    return mc_rt_occluded_at(rt, org, target, 0.0);
+}
+
+bool mc_rt_occluded_at(const mc_rt *rt, const float org[3], const float target[3], double s)
+{
+    struct RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    struct RTCRay ray;
+    mc_vec3 d = mc_vec3_make((double)target[0] - org[0], (double)target[1] - org[1],
+                             (double)target[2] - org[2]);
+    init_ray(&ray, org, d, 1.0f, s);
+    rtcOccluded1(rt->all, &context, &ray);
+    return ray.tfar < 0.0f;
+}
+
+/* Waechter and Binder (Ray Tracing Gems, ch. 6): offset the float bit pattern
+ * of each coordinate by int_scale ulps times the normal component; within
+ * `origin` of 0, where ulps vanish, add float_scale times the normal. */
+void mc_rt_offset(mc_vec3 p, mc_vec3 n, float out[3])
+{
+    const float origin = 1.0f / 32.0f, float_scale = 1.0f / 65536.0f, int_scale = 256.0f;
+    double pc[3] = {p.x, p.y, p.z}, nc[3] = {n.x, n.y, n.z};
+    for (int k = 0; k < 3; k++) {
+        float pf = (float)pc[k], nf = (float)nc[k];
+        int32_t of = (int32_t)(int_scale * nf);
+        int32_t bits;
+        memcpy(&bits, &pf, sizeof bits);
+        bits += pf < 0 ? -of : of;
+        float pi;
+        memcpy(&pi, &bits, sizeof pi);
+        out[k] = fabsf(pf) < origin ? pf + float_scale * nf : pi;
+    }
+}
