@@ -34,6 +34,15 @@ static char *cell_key(const mc_integrand *ig, const mc_plan *plan, uint64_t n)
     return mc_strbuf_take(&sb);
 }
 
+int mc_cell_threads(const mc_cell_options *opt)
+{
+    /* Starting a team costs tens of microseconds (far more on a loaded
+     * machine); a cell with less work than that runs on one thread. */
+    if ((double)opt->n * (double)opt->replicates < 16384.0)
+        return 1;
+    return opt->threads < (int)opt->replicates ? opt->threads : (int)opt->replicates;
+}
+
 mc_status mc_run_replicates(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
                             const mc_cell_options *opt, double *out, mc_counters *counters,
                             double *cpu_seconds, mc_error *err)
@@ -43,7 +52,8 @@ mc_status mc_run_replicates(const mc_integrand *ig, const mc_estimator *est, con
     double cpu = 0.0;
     bool out_of_memory = false;
     long long m = (long long)opt->replicates;
-#pragma omp parallel num_threads(opt->threads) reduction(+ : cpu)
+    int threads = mc_cell_threads(opt);
+#pragma omp parallel num_threads(threads) reduction(+ : cpu)
     {
         mc_run run = {0};
         run.scratch = mc_scratch_alloc(ig);
@@ -110,11 +120,15 @@ static void shape_diagnostics(const double *y, size_t m, double mean, double *ku
  * The second rule is there because the first cannot see the cases it is meant
  * for: under infinite variance (x^-p, p >= 1/2) or a proposal with lighter
  * tails than f, the sample kurtosis is itself dominated by a few replicates
- * and stays far below its true (infinite) value, so the kurtosis rule fired on
- * 1 to 24 of 40 seeds of inverse-power (n = 4096, M = 256 to 1024), where the
- * outlier test fires on 39 or 40 (tests/test_stability.c, cases 15 and 16). On
- * the default suite at M = 64 the outlier test also flags two small-n cells
- * (n = 16) whose replicates are strongly skewed, which is true of them too. */
+ * and stays far below its true (infinite) value. Over 40 seeds of
+ * inverse-power at n = 4096 (tests/test_stability.c, cases 15 and 16), the
+ * kurtosis rule alone fired on 1 to 24; with the outlier test the flag fires
+ * on 40 of 40 at M = 1024 for uniform sampling with p = 0.5, 0.6, 0.75 and for
+ * the power proposal with p = 0.75, s = 0.3, and on 31 to 40 at M = 256. It
+ * stays off for finite fourth moments (poly:k=2, p = 0.2, bounded weights
+ * s > p: 0 of 40). On the default suite at M = 64 it also flags two n = 16
+ * cells whose replicates are strongly skewed (corner-peak stratified,
+ * broad-narrow by the broad technique), which is true of them too. */
 static bool variance_unreliable(const double *y, size_t m, double mean, double excess_kurtosis)
 {
     if (isnan(excess_kurtosis))
@@ -183,7 +197,7 @@ mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_
     /* At this cell's efficiency, a relative RMSE of r costs 1 / (eff (r I)^2). */
     row->time_to_1pct_s = 1.0 / (row->efficiency * (0.01 * scale) * (0.01 * scale));
     row->nonfinite = counters.nonfinite;
-    row->threads = opt->threads;
+    row->threads = mc_cell_threads(opt);
     shape_diagnostics(y, m, acc.mean, &row->kurtosis, &row->max_weight);
     row->variance_unreliable = variance_unreliable(y, m, acc.mean, row->kurtosis);
     row->rays_camera = counters.rays_camera;

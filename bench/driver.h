@@ -20,6 +20,10 @@ typedef struct mc_cell_options {
     int threads;          /* >= 1 */
 } mc_cell_options;
 
+/* The threads a cell runs on: opt->threads, but one for a cell too small to
+ * repay starting a team, and never more than its replicates. */
+int mc_cell_threads(const mc_cell_options *opt);
+
 /* Run one cell of a bound (applicable) estimator and fill row (caller frees it
  * with mc_row_free). Every column but the timing ones (ns_per_sample,
  * efficiency, time_to_1pct_s, threads) is a function of the specs, n, M and

@@ -283,7 +283,7 @@ static double mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n
     for (int i = 0; i < pl->count; i++) {
         const mc_technique *tech = &ig->techniques[pl->technique[i]];
         double sum = 0.0;
-        if (ig->d_outer == 0) {
+        if (!ig->outer) {
             for (size_t start = 0; start < n_i[i]; start += MC_BATCH) {
                 size_t count = n_i[i] - start < MC_BATCH ? n_i[i] - start : MC_BATCH;
                 mc_rng_fill(&run->rng, s->u, count * (size_t)tech->dim_u);

@@ -17,7 +17,7 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
     c->evals += count;
     c->dims += count * (uint64_t)mc_one_sample_dims(ig, t);
 
-    if (ig->d_outer == 0) {
+    if (!ig->outer) {
         if (tech->identity) {
             /* x = u, p = 1 / measure: skip the copy. */
             ig->eval(ig, NULL, u, count, values, c);

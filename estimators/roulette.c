@@ -102,7 +102,7 @@ static double cheap_weight(const mc_integrand *ig, int t, const double *u, mc_ru
     const double *u_inner = u;
     *term = 0.0;
     void *ctx = NULL;
-    if (ig->d_outer > 0) {
+    if (ig->outer) {
         c->outer++;
         ctx = s->ctx;
         mc_outer_result r = ig->outer(ig, u, ctx, c);
@@ -162,10 +162,10 @@ static double roulette_estimate(const mc_plan *plan, const mc_integrand *ig, siz
                 double q = threshold > 0 ? fmin(1.0, fabs(w) / threshold) : 1.0;
                 if (q >= 1.0 || mc_rng_double(&run->rng_aux) < q) {
                     c->visibility++;
-                    double f = cv * ig->eval_visibility(ig, ig->d_outer ? s->ctx : NULL, x, c);
+                    double f = cv * ig->eval_visibility(ig, ig->outer ? s->ctx : NULL, x, c);
                     /* The same arithmetic as the plain estimator (one_sample.c), so
                      * that q = 1 reproduces it exactly. */
-                    double fp = tech->identity && ig->d_outer == 0 ? f * ig->measure : f / pdf;
+                    double fp = tech->identity && !ig->outer ? f * ig->measure : f / pdf;
                     value += q < 1.0 ? fp / q : fp;
                 }
             }

@@ -4,7 +4,7 @@
  *
  *   I = E_outer[ term(c) + \int_D f(c, x) dx ],   c = outer(u_outer), u_outer ~ U[0,1)^d_outer
  *
- * so that one interface serves an analytic function (d_outer = 0, no context)
+ * so that one interface serves an analytic function (no outer stage, no context)
  * and a rendered pixel (the outer stage is the camera sample and its first hit;
  * term is the emitted radiance seen directly; D is the hemisphere of directions).
  *
@@ -80,7 +80,10 @@ struct mc_integrand {
     const struct mc_integrand_type *type;
     char *canonical;      /* the canonical spec, every parameter spelled out */
 
-    /* Outer stage; d_outer == 0 means none (outer is NULL, ctx is NULL). */
+    /* Outer stage: outer is NULL when there is none (ctx is then NULL). It may
+     * take d_outer == 0 primary numbers and still fix a context (a pixel
+     * sampled at its centre: the camera ray is deterministic, its hit is not
+     * known in advance); estimators call it whenever it is non-NULL. */
     int d_outer;
     size_t ctx_size;      /* <= MC_MAX_CTX */
     mc_outer_result (*outer)(const mc_integrand *ig, const double *u, void *ctx,
