@@ -3,7 +3,9 @@
  * `mcvar reference` and the ray benchmark share (mc_render_image).
  *
  * Each pixel and channel (R, G, B) is one cell, pixel:scene=S,x=X,y=Y,channel=C
- * with the estimator at n = spp, run for M replicates by the driver
+ * with the estimator at n = spp (and ,spp=N when N decides the effect set
+ * differently from the scene's Sampler pixelsamples: antialiasing only when
+ * N > 1, so --spp 1 samples pixel centres, pixel.h), run for M replicates by the driver
  * (mc_run_replicates, one thread per cell; the cells are spread over the
  * threads). A replicate's seed hashes the cell's canonical key, so the image is
  * the same for any thread count.
@@ -16,8 +18,11 @@
  *   DIR/NAME.png  a preview: the mean clamped to [0, 1], sRGB-encoded.
  *   DIR/render.csv one row per image (a row of the same integrand, estimator,
  *                 n, M and seed is replaced): sweep.csv's columns averaged over
- *                 pixels and channels, then width, height, mse, rel_mse and
- *                 rays_per_second. Per pixel and channel,
+ *                 pixels and channels, then width, height, mse, rel_mse,
+ *                 rays_per_second, and the work per sample (one inner
+ *                 evaluation of one pixel and channel): dims_per_sample, the
+ *                 primary numbers consumed, and rays_per_sample, the camera,
+ *                 shadow and brdf rays traced. Per pixel and channel,
  *                   mse_p = var_p (1 - 1/M) + (mean_p - ref_p)^2 - se_ref_p^2,
  *                 an unbiased estimate of bias^2 + variance of one estimate;
  *                 rel_mse_p = mse_p / (ref_p^2 + 0.01) (the relative MSE of
@@ -70,14 +75,14 @@ void mc_render_result_free(mc_render_result *r)
 }
 
 /* One cell: pixel i, channel c. Returns its status; fills the result's slots. */
-static mc_status render_cell(const mc_render_options *opt, const mc_estimator *est, int x, int y,
-                             int c, mc_render_result *r, double *estimates, mc_counters *counters,
-                             double *cpu, mc_error *err)
+static mc_status render_cell(const mc_render_options *opt, const char *suffix,
+                             const mc_estimator *est, int x, int y, int c, mc_render_result *r,
+                             double *estimates, mc_counters *counters, double *cpu, mc_error *err)
 {
     size_t i = (size_t)y * (size_t)r->width + (size_t)x;
     char spec[4096];
-    snprintf(spec, sizeof spec, "pixel:scene=%s,x=%d,y=%d,channel=%s", opt->scene, x, y,
-             channel_spec[c]);
+    snprintf(spec, sizeof spec, "pixel:scene=%s,x=%d,y=%d,channel=%s%s", opt->scene, x, y,
+             channel_spec[c], suffix);
     mc_integrand *ig;
     mc_status s = mc_integrand_create(spec, &ig, err);
     if (s)
@@ -135,6 +140,10 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
     mc_estimator *est;
     if ((s = mc_estimator_create(opt->estimator, &est, err)))
         return s;
+    /* The spp that decides antialiasing, when it is not the scene's own. */
+    char suffix[48] = "";
+    if ((opt->spp > 1) != (ps->scene.pixel_samples > 1))
+        snprintf(suffix, sizeof suffix, ",spp=%llu", (unsigned long long)opt->spp);
     r->width = ps->scene.xres;
     r->height = ps->scene.yres;
     size_t n = (size_t)r->width * (size_t)r->height;
@@ -165,7 +174,7 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
         for (long long i = 0; i < count; i++) {
             mc_status cs = estimates ? MC_OK : mc_error_set(&e, MC_EIO, "out of memory");
             for (int c = 0; c < 3 && !cs; c++)
-                cs = render_cell(opt, est, (int)(i % r->width), (int)(i / r->width), c, r,
+                cs = render_cell(opt, suffix, est, (int)(i % r->width), (int)(i / r->width), c, r,
                                  estimates, &mine, &cpu, &e);
             if (cs) {
 #pragma omp critical(mc_render_error)
@@ -358,8 +367,11 @@ static char *row_key(const char *line)
 }
 
 static mc_status write_csv(const char *path, const mc_row *row, const mc_render_extra *extra,
-                           int width, int height, mc_error *err)
+                           const mc_render_result *r, mc_error *err)
 {
+    int width = r->width, height = r->height;
+    double samples = 3.0 * (double)width * (double)height * (double)row->replicates * (double)row->n;
+    double rays = (double)(r->counters.rays_camera + r->counters.rays_shadow + r->counters.rays_brdf);
     char *line = NULL;
     size_t len = 0;
     FILE *mem = open_memstream(&line, &len);
@@ -370,7 +382,8 @@ static mc_status write_csv(const char *path, const mc_row *row, const mc_render_
     while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r'))
         line[--len] = '\0';
     mc_strbuf out = {0};
-    mc_strbuf_printf(&out, "%s,width,height,mse,rel_mse,rays_per_second\n", mc_csv_header);
+    mc_strbuf_printf(&out, "%s,width,height,mse,rel_mse,rays_per_second,dims_per_sample,"
+                           "rays_per_sample\n", mc_csv_header);
     char *key = row_key(line);
     /* Keep the other images' rows of an earlier file with the same header. */
     FILE *old = fopen(path, "r");
@@ -389,8 +402,9 @@ static mc_status write_csv(const char *path, const mc_row *row, const mc_render_
         fclose(old);
     }
     free(key);
-    mc_strbuf_printf(&out, "%s,%d,%d,%.17g,%.17g,%.17g\n", line, width, height, extra->mse,
-                     extra->rel_mse, extra->rays_per_second);
+    mc_strbuf_printf(&out, "%s,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", line, width, height,
+                     extra->mse, extra->rel_mse, extra->rays_per_second,
+                     (double)r->counters.dims / samples, rays / samples);
     free(line);
     mc_status s = mc_write_file_atomic(path, out.data, out.len, err);
     mc_strbuf_free(&out);
@@ -518,7 +532,7 @@ int mc_cmd_render(int argc, char **argv)
     if (!s)
         s = write_png(png, &r, &err);
     if (!s)
-        s = write_csv(csv, &row, &extra, r.width, r.height, &err);
+        s = write_csv(csv, &row, &extra, &r, &err);
     if (s)
         fprintf(stderr, "mcvar render: %s\n", err.msg);
     else

@@ -17,3 +17,4 @@ benchmark('rng-choice', executable('bench_rng', 'bench_rng.c', dependencies: mcv
 benchmark('disk-sampling', executable('bench_disk', 'bench_disk.c', dependencies: mcvar_dep))
 benchmark('shadow-rays', executable('bench_shadow_rays', 'bench_shadow_rays.c', 'cmd_render.c',
   dependencies: mcvar_dep), timeout: 600)
+benchmark('effect-cost', find_program('effect_cost.sh'), args: [mcvar_exe], timeout: 300)

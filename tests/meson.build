@@ -40,3 +40,6 @@ test('stability-pixel', executable('test_stability_pixel', 'test_stability_pixel
   dependencies: mcvar_dep), timeout: 600)
 test('pixel-effects', executable('test_pixel_effects', 'test_pixel_effects.c', dependencies: mcvar_dep),
   timeout: 300)
+test('pixel-effects-render', executable('test_pixel_effects_render', 'test_pixel_effects_render.c',
+  '../bench/cmd_render.c', dependencies: mcvar_dep), args: [meson.current_source_dir() / 'pbrt_real'],
+  timeout: 300)

@@ -393,11 +393,11 @@ static void test_options(void)
     warnings w;
     mc_status s = mc_scene_load_string("d", "WorldBegin\n", NULL, &sc, NULL, NULL, &err);
     check(s == MC_OK && sc.xres == 1280 && sc.yres == 720 && sc.pixel_samples == 16 &&
-              sc.filter.kind == MC_FILTER_GAUSSIAN && near(sc.filter.radius[0], 1.5) &&
-              near(sc.filter.sigma, 0.5) && near(sc.camera.fov_deg, 90) &&
+              sc.filter.kind == MC_FILTER_BOX && near(sc.filter.radius[0], 0.5) &&
+              near(sc.camera.fov_deg, 90) &&
               sc.camera.lens_radius == 0 && near(sc.camera.focal_distance, 1e6) &&
               near(sc.time_end, 1) && sc.film_filename == NULL,
-          "pbrt-v4 defaults: 1280x720, 16 spp, gaussian 1.5/0.5, fov 90, pinhole %s", err.msg);
+          "defaults: 1280x720, 16 spp, box filter 0.5 (pbrt-v4's is a Gaussian), fov 90, pinhole %s", err.msg);
     mc_scene_free(&sc);
 
     struct {

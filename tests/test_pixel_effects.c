@@ -1,25 +1,45 @@
-/* test_pixel_effects.c: the effect set of each built-in scene, and that the
- * pixel integrand spends dimensions and rays only on the effects present
- * (DESIGN.md, "Pixels and scenes"); the geometry of the thin lens and of
- * motion blur.
+/* test_pixel_effects.c: the effect set of each built-in scene, its layout as
+ * `mcvar info` prints it, and that the pixel integrand spends dimensions and
+ * rays only on the effects present (DESIGN.md, "Pixels and scenes"); the
+ * geometry of the thin lens and of motion blur.
  *
- * Theory checked (deterministic except where stated):
+ * Theory checked (all deterministic: counts and geometry):
  * 1. Each built-in scene has the effects its file describes (scenes/README.md)
- *    and the outer dimensions they call for: 2 for antialiasing, 2 for depth of
- *    field, 1 for motion blur; dims = d_outer + 2 (uniform directions).
- * 2. Work follows the effects: over a few hundred estimates of the uniform
- *    estimator, each sample consumes exactly dims numbers (counters.dims);
- *    shadow rays are traced only in scenes with occluders or point lights;
- *    camera rays only when the outer stage has dimensions.
- * 3. Thin lens (pbrt-v4): every ray through one film point passes through one
+ *    and `mcvar info` prints exactly the expected `effects:`, `layout:` and
+ *    `dims:` lines (pixel[2] lens[2] time[1], then light[3] brdf[2]), and says
+ *    a motion-blur BVH is built for motion-quad alone.
+ * 2. Work follows the effects: over the uniform estimator's samples each
+ *    consumes exactly d_outer + 2 numbers (counters.dims); shadow rays only in
+ *    scenes with occluders; camera rays per sample only with outer dimensions.
+ * 3. A static pinhole scene at 1 spp (plane-quad with spp=1) has no outer
+ *    dimension: MIS over [light, brdf] consumes exactly 3 numbers per light
+ *    sample and 2 per brdf sample, nothing else, and traces no camera ray.
+ * 4. Removing an effect from a scene file strictly lowers dims and the rays
+ *    traced for a block of pixels (same estimator, n, M and seed): each of
+ *    antialiasing (pixelsamples 16 -> 1), depth of field (lensradius -> 0),
+ *    motion blur (the ActiveTransform removed) and the area light, each from
+ *    a scene where it is the only outer effect; removing the point light (a
+ *    delta light, which takes no dimension) keeps dims and strictly lowers
+ *    the rays. Without motion no motion-blur BVH is built. (With d_outer 0 the
+ *    one camera ray and the point lights' shadow rays are traced once, when
+ *    the pixel is created, outside every estimate's count.)
+ * 5. The occluder rule (pixel_scene.c): on a plane under a quad light and a
+ *    point light, light samples of the quad trace no shadow ray and the point
+ *    light one per camera sample; with a third shape, anywhere, both do.
+ * 6. Thin lens (pbrt-v4): every ray through one film point passes through one
  *    point of the plane of focus, whatever the lens sample (1e-9 relative).
- * 4. Motion blur: for a camera ray that crosses the moving occluder's plane of
+ * 7. Motion blur: for a camera ray that crosses the moving occluder's plane of
  *    motion-quad at x_h, the fraction of the shutter during which it meets the
  *    occluder (Translate from -0.6 to 0.6 over the shutter, the square
  *    [-0.3, 0.3]^2) is |[(x_h + 0.3)/1.2, (x_h + 0.9)/1.2] n [0, 1]|, checked
- *    on 2000 evenly spaced times (within 2/2000). */
+ *    on 2000 evenly spaced times (within 2/2000).
+ * 8. A closed shutter (shutteropen = shutterclose = 0.5) on motion-quad: no
+ *    motion blur, no time dimension, no motion-blur BVH, and the occluder is
+ *    built in its pose at that time (centred at x = 0, not -0.6: a ray toward
+ *    (0, 0, 1.5) meets it, one toward (-0.6, 0, 1.5) does not).
+ * Deliberately wrong cases: a layout line with a block missing does not match
+ * (1), and the shadow-ray count with a third shape differs (5). */
 #include <math.h>
-#include <stdarg.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,28 +48,14 @@
 #include "bench/driver.h"
 #include "estimators/estimator.h"
 #include "integrands/pixel/render.h"
-
-static int passed, failed;
-
-static void check(bool ok, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void check(bool ok, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    printf("%s: ", ok ? "ok  " : "FAIL");
-    vprintf(fmt, ap);
-    printf("\n");
-    va_end(ap);
-    if (ok)
-        passed++;
-    else
-        failed++;
-}
+#include "tests/check.h"
 
 typedef struct expected {
     const char *scene;
     unsigned effects;
     int d_outer;
+    const char *lines; /* the first three lines of mcvar info */
+    bool motion_bvh;
 } expected;
 
 enum {
@@ -63,12 +69,21 @@ enum {
 };
 
 static const expected scenes[] = {
-    {"plane-quad", AA | AL, 2},
-    {"cornell-direct", AA | AL | OC, 2},
-    {"veach-mis", AA | AL | GL | OC, 2},
-    {"dof-spheres", AA | DOF | AL | DL | OC, 4},
-    {"motion-quad", AA | MB | AL | OC, 3},
-    {NULL, 0, 0},
+    {"plane-quad", AA | AL, 2,
+     "effects: antialiasing area-lights\nlayout: pixel[2] light[3] brdf[2]\ndims: 7\n", false},
+    {"cornell-direct", AA | AL | OC, 2,
+     "effects: antialiasing area-lights occluders\nlayout: pixel[2] light[3] brdf[2]\ndims: 7\n",
+     false},
+    {"veach-mis", AA | AL | GL | OC, 2,
+     "effects: antialiasing area-lights glossy occluders\nlayout: pixel[2] light[3] brdf[2]\n"
+     "dims: 7\n", false},
+    {"dof-spheres", AA | DOF | AL | DL | OC, 4,
+     "effects: antialiasing depth-of-field area-lights delta-lights occluders\n"
+     "layout: pixel[2] lens[2] light[3] brdf[2]\ndims: 9\n", false},
+    {"motion-quad", AA | MB | AL | OC, 3,
+     "effects: antialiasing motion-blur area-lights occluders\n"
+     "layout: pixel[2] time[1] light[3] brdf[2]\ndims: 8\n", true},
+    {NULL, 0, 0, NULL, false},
 };
 
 static void effect_names(unsigned e, char *buf, size_t size)
@@ -81,39 +96,284 @@ static void effect_names(unsigned e, char *buf, size_t size)
         }
 }
 
-static void test_work(const char *scene, const mc_pixel_scene *ps)
+/* mcvar info's output for ps at spp (0: the scene's) into buf. */
+static const char *info_text(const mc_pixel_scene *ps, long spp, char *buf, size_t size)
+{
+    memset(buf, 0, size);
+    FILE *f = fmemopen(buf, size - 1, "w");
+    mc_pixel_print_info(ps, spp, f);
+    fclose(f);
+    return buf;
+}
+
+static void test_info(const expected *e, const mc_pixel_scene *ps)
+{
+    static char buf[4096];
+    const char *text = info_text(ps, 0, buf, sizeof buf);
+    size_t n = strlen(e->lines);
+    bool same = !strncmp(text, e->lines, n);
+    check(same, "%s: mcvar info starts with the expected effects, layout and dims:\n%.*s", e->scene,
+          (int)n, text);
+    const char *at = strstr(text, "motion-blur BVH: ");
+    char bvh[128] = "(missing)";
+    if (at)
+        sscanf(at + 17, "%127[^\n]", bvh);
+    check(!strncmp(bvh, e->motion_bvh ? "yes" : "no", e->motion_bvh ? 3 : 2),
+          "%s: motion-blur BVH: %s (expected %s)", e->scene, bvh, e->motion_bvh ? "yes" : "no");
+}
+
+/* Run estimator est_spec on spec for M replicates of n; counters summed. */
+static bool run_counts(const char *spec, const char *est_spec, uint64_t n, uint64_t m,
+                       mc_counters *c, int *dims)
 {
     mc_error err;
-    char spec[256];
-    snprintf(spec, sizeof spec, "pixel:scene=%s,x=%d,y=%d", scene, ps->scene.xres / 2,
-             ps->scene.yres / 2);
     mc_integrand *ig;
     mc_estimator *est;
-    mc_plan *plan;
-    char why[128];
-    if (mc_integrand_create(spec, &ig, &err) || mc_estimator_create("uniform", &est, &err)) {
+    mc_plan *plan = NULL;
+    char why[128] = "";
+    if (mc_integrand_create(spec, &ig, &err)) {
         check(false, "%s: %s", spec, err.msg);
-        return;
+        return false;
+    }
+    if (mc_estimator_create(est_spec, &est, &err)) {
+        check(false, "%s: %s", est_spec, err.msg);
+        mc_integrand_free(ig);
+        return false;
     }
     mc_estimator_bind(est, ig, &plan, why, sizeof why);
-    enum { N = 16, M = 32 };
-    double y[M];
-    mc_counters c;
-    mc_cell_options opt = {.n = N, .replicates = M, .seed = 3, .threads = 1};
-    mc_run_replicates(ig, est, plan, &opt, y, &c, NULL, &err);
-    uint64_t samples = (uint64_t)N * M;
-    int dims = mc_integrand_dim(ig);
-    check(c.dims == samples * (uint64_t)dims, "%s: %llu primary numbers for %llu samples (dims %d)",
-          scene, (unsigned long long)c.dims, (unsigned long long)samples, dims);
-    bool shadows = (ps->effects & MC_EFFECT_OCCLUDERS) != 0;
-    check(shadows || c.rays_shadow == 0,
-          "%s: %llu shadow rays (none without occluders)", scene, (unsigned long long)c.rays_shadow);
-    check(ig->d_outer > 0 ? c.rays_camera == samples : c.rays_camera == 0,
-          "%s: %llu camera rays for %llu samples with d_outer %d", scene,
-          (unsigned long long)c.rays_camera, (unsigned long long)samples, ig->d_outer);
+    bool ok = plan != NULL;
+    if (plan) {
+        double y[256];
+        mc_cell_options opt = {.n = n, .replicates = m, .seed = 3, .threads = 1};
+        mc_counters k;
+        ok = !mc_run_replicates(ig, est, plan, &opt, y, &k, NULL, &err);
+        mc_counters_add(c, &k);
+    } else {
+        check(false, "%s does not apply to %s: %s", est_spec, spec, why);
+    }
+    if (dims)
+        *dims = ig->d_outer;
     mc_estimator_free_plan(plan);
     mc_estimator_free(est);
     mc_integrand_free(ig);
+    return ok;
+}
+
+static void test_work(const char *scene, const mc_pixel_scene *ps)
+{
+    char spec[256];
+    snprintf(spec, sizeof spec, "pixel:scene=%s,x=%d,y=%d", scene, ps->scene.xres / 2,
+             ps->scene.yres / 2);
+    enum { N = 16, M = 32 };
+    mc_counters c = {0};
+    int d_outer = 0;
+    if (!run_counts(spec, "uniform", N, M, &c, &d_outer))
+        return;
+    uint64_t samples = (uint64_t)N * M;
+    check(c.dims == samples * (uint64_t)(d_outer + 2),
+          "%s: %llu primary numbers for %llu uniform samples (d_outer %d + 2)", scene,
+          (unsigned long long)c.dims, (unsigned long long)samples, d_outer);
+    bool shadows = (ps->effects & MC_EFFECT_OCCLUDERS) != 0;
+    check(shadows || c.rays_shadow == 0,
+          "%s: %llu shadow rays (none without occluders)", scene, (unsigned long long)c.rays_shadow);
+    check(d_outer > 0 ? c.rays_camera == samples : c.rays_camera == 0,
+          "%s: %llu camera rays for %llu samples with d_outer %d", scene,
+          (unsigned long long)c.rays_camera, (unsigned long long)samples, d_outer);
+}
+
+/* 3: plane-quad at 1 spp. */
+static void test_pinhole_dims(void)
+{
+    mc_error err;
+    const mc_pixel_scene *ps;
+    if (mc_pixel_scene_get("plane-quad", &ps, &err)) {
+        check(false, "plane-quad: %s", err.msg);
+        return;
+    }
+    static char buf[4096];
+    const char *text = info_text(ps, 1, buf, sizeof buf);
+    const char *want = "effects: area-lights\nlayout: light[3] brdf[2]\ndims: 5\n";
+    check(!strncmp(text, want, strlen(want)), "plane-quad --spp 1: mcvar info starts with\n%.*s",
+          (int)strlen(want), text);
+    check(strncmp(text, "effects: area-lights\nlayout: light[3]\n", 38) != 0,
+          "a layout with the brdf block missing does not match plane-quad --spp 1's");
+    const char *spec = "pixel:scene=plane-quad,x=9,y=20,spp=1";
+    enum { M = 40 };
+    const uint64_t ns[] = {2, 64, 33};
+    for (int k = 0; k < 3; k++) {
+        mc_counters c = {0};
+        int d_outer = -1;
+        if (!run_counts(spec, "mis", ns[k], M, &c, &d_outer))
+            continue;
+        /* mis splits n as evenly as it can, light first (estimators/mis.c) */
+        uint64_t n_light = (ns[k] + 1) / 2, n_brdf = ns[k] - n_light;
+        uint64_t want_dims = M * (3 * n_light + 2 * n_brdf);
+        check(d_outer == 0 && c.dims == want_dims && c.rays_camera == 0 && c.rays_shadow == 0,
+              "plane-quad spp=1, mis n=%llu: %llu numbers (light 3 x %llu + brdf 2 x %llu per "
+              "replicate: %llu), %llu camera and %llu shadow rays, d_outer %d",
+              (unsigned long long)ns[k], (unsigned long long)c.dims, (unsigned long long)n_light,
+              (unsigned long long)n_brdf, (unsigned long long)want_dims,
+              (unsigned long long)c.rays_camera, (unsigned long long)c.rays_shadow, d_outer);
+    }
+    mc_counters c = {0};
+    int d_outer = -1;
+    if (run_counts(spec, "importance:technique=light", 50, M, &c, &d_outer))
+        check(c.dims == (uint64_t)M * 50 * 3, "plane-quad spp=1, light samples: %llu numbers "
+              "(3 per sample: %llu)", (unsigned long long)c.dims, (unsigned long long)M * 150);
+}
+
+/* 4: one effect at a time, and its removal. */
+enum { WITH_AA = 1, WITH_DOF = 2, WITH_MB = 4, WITH_POINT = 8, WITH_AREA = 16, WITH_OCCLUDER = 32 };
+
+static char *effect_scene(unsigned with)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&text, &len);
+    fprintf(f, "TransformTimes 0 1\n"
+               "LookAt 0 -3 3  0 0 0  0 0 1\n"
+               "Camera \"perspective\" \"float fov\" [ 30 ]%s\n"
+               "Film \"rgb\" \"integer xresolution\" [ 8 ] \"integer yresolution\" [ 8 ]\n"
+               "Sampler \"independent\" \"integer pixelsamples\" [ %d ]\n"
+               "PixelFilter \"box\"\n"
+               "WorldBegin\n"
+               "Material \"diffuse\" \"rgb reflectance\" [ 0.5 0.5 0.5 ]\n"
+               "Shape \"trianglemesh\" \"point3 P\" [ -3 -3 0  3 -3 0  3 3 0  -3 3 0 ]\n"
+               "    \"integer indices\" [ 0 1 2  0 2 3 ]\n",
+            with & WITH_DOF ? " \"float lensradius\" [ 0.1 ] \"float focaldistance\" [ 4 ]" : "",
+            with & WITH_AA ? 16 : 1);
+    if (with & WITH_AREA)
+        fprintf(f, "AttributeBegin\n"
+                   "  AreaLightSource \"diffuse\" \"rgb L\" [ 5 5 5 ]\n"
+                   "  Shape \"trianglemesh\" \"point3 P\" [ -0.5 -0.5 2  -0.5 0.5 2  0.5 0.5 2  "
+                   "0.5 -0.5 2 ]\n"
+                   "    \"integer indices\" [ 0 1 2  0 2 3 ]\n"
+                   "AttributeEnd\n");
+    if (with & WITH_POINT)
+        fprintf(f, "LightSource \"point\" \"rgb I\" [ 3 3 3 ] \"point3 from\" [ 1 0.5 1.5 ]\n");
+    if (with & (WITH_MB | WITH_OCCLUDER)) {
+        fprintf(f, "AttributeBegin\n");
+        if (with & WITH_MB)
+            fprintf(f, "  ActiveTransform EndTime\n  Translate 0.4 0 0\n  ActiveTransform All\n");
+        fprintf(f, "  Shape \"trianglemesh\" \"point3 P\" [ -0.2 -0.2 1  0.2 -0.2 1  0.2 0.2 1  "
+                   "-0.2 0.2 1 ]\n"
+                   "    \"integer indices\" [ 0 1 2  0 2 3 ]\n"
+                   "AttributeEnd\n");
+    }
+    fclose(f);
+    return text;
+}
+
+static const mc_pixel_scene *add_scene(const char *name, const char *text)
+{
+    mc_error err;
+    mc_scene scene;
+    const mc_pixel_scene *ps = NULL;
+    if (mc_scene_load_string(name, text, NULL, &scene, NULL, NULL, &err) ||
+        mc_pixel_scene_add(name, &scene, &err) || mc_pixel_scene_get(name, &ps, &err)) {
+        check(false, "scene %s: %s", name, err.msg);
+        return NULL;
+    }
+    return ps;
+}
+
+/* dims (mcvar info's) and the rays the mis estimator traces over the
+ * centre 4 x 4 pixels, n = 16, M = 4. */
+static bool scene_work(const char *name, unsigned with, int *dims, uint64_t *rays, bool *bvh)
+{
+    char *text = effect_scene(with);
+    const mc_pixel_scene *ps = add_scene(name, text);
+    free(text);
+    if (!ps)
+        return false;
+    char layout[256];
+    *dims = mc_pixel_layout(ps, ps->effects, layout, sizeof layout);
+    *bvh = ps->motion_bvh;
+    mc_counters c = {0};
+    for (int y = 2; y < 6; y++)
+        for (int x = 2; x < 6; x++) {
+            char spec[256];
+            snprintf(spec, sizeof spec, "pixel:scene=%s,x=%d,y=%d", name, x, y);
+            if (!run_counts(spec, "mis", 16, 4, &c, NULL))
+                return false;
+        }
+    *rays = c.rays_camera + c.rays_shadow + c.rays_brdf;
+    return true;
+}
+
+static void test_removal(void)
+{
+    const struct {
+        const char *effect;
+        unsigned with, without;
+        bool dims_drop;
+    } cases[] = {
+        {"antialiasing", WITH_AA | WITH_AREA, WITH_AREA, true},
+        {"depth-of-field", WITH_DOF | WITH_AREA, WITH_AREA, true},
+        {"motion-blur", WITH_MB | WITH_AREA, WITH_OCCLUDER | WITH_AREA, true},
+        {"area-lights", WITH_AREA | WITH_POINT, WITH_POINT, true},
+        {"delta-lights", WITH_AA | WITH_AREA | WITH_POINT, WITH_AA | WITH_AREA, false},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
+        char a[64], b[64];
+        snprintf(a, sizeof a, "with-%s", cases[k].effect);
+        snprintf(b, sizeof b, "without-%s", cases[k].effect);
+        int da, db;
+        uint64_t ra, rb;
+        bool bvh_a, bvh_b;
+        if (!scene_work(a, cases[k].with, &da, &ra, &bvh_a) ||
+            !scene_work(b, cases[k].without, &db, &rb, &bvh_b))
+            continue;
+        bool dims_ok = cases[k].dims_drop ? db < da : db == da;
+        check(dims_ok && rb < ra,
+              "removing %s: dims %d -> %d (%s), rays for 16 pixels %llu -> %llu (strictly fewer)",
+              cases[k].effect, da, db, cases[k].dims_drop ? "strictly fewer" : "a delta light has none",
+              (unsigned long long)ra, (unsigned long long)rb);
+        if (cases[k].with & WITH_MB)
+            check(bvh_a && !bvh_b, "motion-blur BVH with motion %s, without %s",
+                  bvh_a ? "yes" : "no", bvh_b ? "yes" : "no");
+    }
+}
+
+/* 5: the occluder rule, per (receiver, light). */
+static void test_shadow_rule(void)
+{
+    for (int third = 0; third < 2; third++) {
+        char *text = effect_scene(WITH_AA | WITH_AREA | WITH_POINT);
+        char *full = NULL;
+        size_t len = 0;
+        FILE *f = open_memstream(&full, &len);
+        /* a small square far behind the camera: it blocks nothing, but the
+         * rule does not look for separations */
+        fprintf(f, "%s%s", text,
+                third ? "Shape \"trianglemesh\" \"point3 P\" [ 9 -20 9  9.1 -20 9  9.1 -20 9.1 ]\n"
+                        "    \"integer indices\" [ 0 1 2 ]\n"
+                      : "");
+        fclose(f);
+        free(text);
+        const char *name = third ? "rule-third-shape" : "rule-plane-quad-point";
+        const mc_pixel_scene *ps = add_scene(name, full);
+        free(full);
+        if (!ps)
+            continue;
+        char spec[128];
+        snprintf(spec, sizeof spec, "pixel:scene=%s,x=4,y=6", name);
+        mc_counters c = {0};
+        enum { N = 32, M = 8 };
+        if (!run_counts(spec, "importance:technique=light", N, M, &c, NULL))
+            continue;
+        uint64_t samples = (uint64_t)N * M;
+        if (!third)
+            check(c.rays_camera == samples && c.rays_shadow == samples,
+                  "plane, quad light and point light: %llu shadow rays for %llu camera samples: "
+                  "one per camera sample (the point light), none toward the quad",
+                  (unsigned long long)c.rays_shadow, (unsigned long long)samples);
+        else
+            check(c.rays_camera == samples && c.rays_shadow > samples + samples / 2,
+                  "with a third shape: %llu shadow rays for %llu camera samples (the quad's "
+                  "light samples trace theirs too)",
+                  (unsigned long long)c.rays_shadow, (unsigned long long)samples);
+    }
 }
 
 static void test_thin_lens(const mc_pixel_scene *ps)
@@ -128,7 +388,7 @@ static void test_thin_lens(const mc_pixel_scene *ps)
         double u[4] = {0.3, 0.7, (k % 4 + 0.5) / 4, (k / 4 + 0.5) / 4};
         mc_vec3 o, d;
         double w, t;
-        mc_pixel_camera_ray(ps, 10, 7, u, &o, &d, &w, &t);
+        mc_pixel_camera_ray(ps, ps->effects, 10, 7, u, &o, &d, &w, &t);
         /* where the ray meets the plane of focus, focal_distance along the axis */
         double s = (cam->focal_distance - mc_vec3_dot(mc_vec3_sub(o, c0), axis)) / mc_vec3_dot(d, axis);
         mc_vec3 p = mc_vec3_add(o, mc_vec3_scale(d, s));
@@ -157,7 +417,7 @@ static void test_motion(const mc_pixel_scene *ps)
             double u[3] = {0.5, 0.5, 0.0};
             mc_vec3 o, d;
             double w, t;
-            mc_pixel_camera_ray(ps, x, y, u, &o, &d, &w, &t);
+            mc_pixel_camera_ray(ps, ps->effects, x, y, u, &o, &d, &w, &t);
             double s = (1.5 - o.z) / d.z;
             mc_vec3 h = mc_vec3_add(o, mc_vec3_scale(d, s));
             if (!(s > 0) || fabs(h.y) > 0.25)
@@ -168,7 +428,7 @@ static void test_motion(const mc_pixel_scene *ps)
             const int n = 2000;
             for (int k = 0; k < n; k++) {
                 u[2] = (k + 0.5) / n;
-                mc_pixel_camera_ray(ps, x, y, u, &o, &d, &w, &t);
+                mc_pixel_camera_ray(ps, ps->effects, x, y, u, &o, &d, &w, &t);
                 mc_pixel_ctx c;
                 mc_counters counters = {0};
                 hits += mc_pixel_first_hit(ps, o, d, w, t, &c, &counters) && c.shape == occluder;
@@ -179,6 +439,40 @@ static void test_motion(const mc_pixel_scene *ps)
     check(checked >= 5 && worst <= 2.0 / 2000,
           "motion-quad: at %d pixels the ray meets the occluder for the expected fraction of the "
           "shutter (worst difference %.4f)", checked, worst);
+}
+
+static void test_closed_shutter(void)
+{
+    mc_error err;
+    mc_scene scene;
+    if (mc_scene_load("motion-quad", &scene, NULL, NULL, &err)) {
+        check(false, "motion-quad: %s", err.msg);
+        mc_scene_free(&scene);
+        return;
+    }
+    scene.camera.shutter_open = scene.camera.shutter_close = 0.5;
+    const mc_pixel_scene *ps;
+    if (mc_pixel_scene_add("motion-quad-closed", &scene, &err) ||
+        mc_pixel_scene_get("motion-quad-closed", &ps, &err)) {
+        check(false, "motion-quad-closed: %s", err.msg);
+        return;
+    }
+    check(!(ps->effects & MC_EFFECT_MOTION_BLUR) && ps->d_outer == 2 && !ps->motion_bvh &&
+              ps->n_moving == 1,
+          "closed shutter: effects 0x%x without motion blur, d_outer %d, motion-blur BVH %d, %zu "
+          "moving shape", ps->effects, ps->d_outer, ps->motion_bvh, ps->n_moving);
+    mc_vec3 eye = mc_transform_point(&ps->scene.camera.camera_to_world, mc_vec3_make(0, 0, 0));
+    float org[3] = {(float)eye.x, (float)eye.y, (float)eye.z};
+    const double xs[2] = {0.0, -0.6};
+    int hits[2];
+    for (int k = 0; k < 2; k++) {
+        mc_vec3 dir = mc_vec3_normalize(mc_vec3_sub(mc_vec3_make(xs[k], 0, 1.5), eye));
+        mc_rt_hit hit;
+        hits[k] = mc_rt_intersect_at(&ps->rt, false, org, dir, INFINITY, 0.5, &hit) &&
+                  ps->scene.shapes[hit.shape].moving;
+    }
+    check(hits[0] && !hits[1], "closed shutter: the occluder is where it is at s = 0.5 (a ray "
+          "toward x = 0 meets it: %d, toward x = -0.6: %d)", hits[0], hits[1]);
 }
 
 int main(void)
@@ -196,12 +490,16 @@ int main(void)
         check(ps->effects == e->effects && ps->d_outer == e->d_outer,
               "%s: effects [%s] (expected [%s]), d_outer %d (expected %d)", e->scene, got, want,
               ps->d_outer, e->d_outer);
+        test_info(e, ps);
         test_work(e->scene, ps);
         if (!strcmp(e->scene, "dof-spheres"))
             test_thin_lens(ps);
         if (!strcmp(e->scene, "motion-quad"))
             test_motion(ps);
     }
-    printf("%d passed, %d failed\n", passed, failed);
-    return failed ? 1 : 0;
+    test_pinhole_dims();
+    test_removal();
+    test_shadow_rule();
+    test_closed_shutter();
+    return check_summary();
 }

@@ -133,13 +133,13 @@ static double shutter_fraction(const mc_scene *s, double t)
     return span > 0 ? mc_clamp((t - s->time_start) / span, 0.0, 1.0) : 0.0;
 }
 
-void mc_pixel_camera_ray(const mc_pixel_scene *ps, int x, int y, const double *u, mc_vec3 *org,
-                         mc_vec3 *dir, double *weight, double *time)
+void mc_pixel_camera_ray(const mc_pixel_scene *ps, unsigned effects, int x, int y, const double *u,
+                         mc_vec3 *org, mc_vec3 *dir, double *weight, double *time)
 {
     const mc_camera *cam = &ps->scene.camera;
     double ox = 0.0, oy = 0.0, wx = 1.0, wy = 1.0;
     int k = 0;
-    if (ps->effects & MC_EFFECT_ANTIALIASING) {
+    if (effects & MC_EFFECT_ANTIALIASING) {
         ox = filter_sample(ps, 0, u[k], &wx);
         oy = filter_sample(ps, 1, u[k + 1], &wy);
         k += 2;
@@ -149,7 +149,7 @@ void mc_pixel_camera_ray(const mc_pixel_scene *ps, int x, int y, const double *u
     double sy = ps->screen[3] - py / ps->scene.yres * (ps->screen[3] - ps->screen[2]);
     mc_vec3 d = mc_vec3_make(sx * ps->tan_half_fov, sy * ps->tan_half_fov, 1.0);
     mc_vec3 o = mc_vec3_make(0, 0, 0);
-    if (ps->effects & MC_EFFECT_DEPTH_OF_FIELD) {
+    if (effects & MC_EFFECT_DEPTH_OF_FIELD) {
         mc_vec2 lens = mc_sample_disk_concentric((mc_vec2){u[k], u[k + 1]});
         /* The pinhole ray (d.z = 1) reaches the focal plane at d * focal_distance. */
         mc_vec3 focus = mc_vec3_scale(d, cam->focal_distance);
@@ -158,7 +158,7 @@ void mc_pixel_camera_ray(const mc_pixel_scene *ps, int x, int y, const double *u
         k += 2;
     }
     double t = cam->shutter_open;
-    if (ps->effects & MC_EFFECT_MOTION_BLUR)
+    if (effects & MC_EFFECT_MOTION_BLUR)
         t = cam->shutter_open + u[k] * (cam->shutter_close - cam->shutter_open);
     double s = shutter_fraction(&ps->scene, t);
     mc_vec3 wo = mc_transform_point(&cam->camera_to_world, o);
@@ -226,7 +226,8 @@ void mc_pixel_term_rgb(const mc_pixel_scene *ps, const mc_pixel_ctx *ctx, double
         mc_brdf_eval(m, ctx->ns, ctx->wo, wi, f);
         if (f[0] == 0 && f[1] == 0 && f[2] == 0)
             continue;
-        if (ps->effects & MC_EFFECT_OCCLUDERS) {
+        if ((ps->effects & MC_EFFECT_OCCLUDERS) &&
+            mc_pixel_shadow_needed(ps, ctx->shape, ps->scene.n_shapes + i)) {
             float target[3] = {(float)pl->position.x, (float)pl->position.y, (float)pl->position.z};
             counters->rays_shadow++;
             if (mc_rt_occluded_at(&ps->rt, ctx->origin, target, ctx->time))

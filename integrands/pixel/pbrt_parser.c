@@ -1585,8 +1585,12 @@ static mc_status d_pixel_filter(parser *p, const token *d)
         return fail_pos(p, type.line, type.col, "unknown pixel filter \"%s\"",
                         tok_show(&type, show));
     }
-    if ((s = get_float_range(p, "xradius", r_def, 0, 64, OPEN_LO, "in (0, 64]", &f->radius[0])) ||
-        (s = get_float_range(p, "yradius", r_def, 0, 64, OPEN_LO, "in (0, 64]", &f->radius[1])))
+    /* pbrt-v4 takes a box of radius 0 (every sample at the pixel centre); the
+     * other filters need a support to integrate over. */
+    int open = f->kind == MC_FILTER_BOX ? CLOSED : OPEN_LO;
+    const char *range = f->kind == MC_FILTER_BOX ? "in [0, 64]" : "in (0, 64]";
+    if ((s = get_float_range(p, "xradius", r_def, 0, 64, open, range, &f->radius[0])) ||
+        (s = get_float_range(p, "yradius", r_def, 0, 64, open, range, &f->radius[1])))
         return s;
     f->sigma = 0.5;
     f->b = f->c = 1.0 / 3.0;
@@ -2730,7 +2734,9 @@ static void scene_defaults(mc_scene *sc)
     sc->camera.shutter_close = 1;
     sc->xres = 1280;
     sc->yres = 720;
-    sc->filter = (mc_filter){MC_FILTER_GAUSSIAN, {1.5, 1.5}, 0.5, 1.0 / 3.0, 1.0 / 3.0};
+    /* With no PixelFilter the box of radius 0.5 (issue 5: "box by default");
+     * pbrt-v4's own default is its Gaussian. */
+    sc->filter = (mc_filter){MC_FILTER_BOX, {0.5, 0.5}, 0.5, 1.0 / 3.0, 1.0 / 3.0};
     sc->pixel_samples = 16;
     sc->time_start = 0;
     sc->time_end = 1;

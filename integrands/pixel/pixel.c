@@ -35,6 +35,7 @@ typedef struct pixel_data {
     mc_channel channel;
     const double *w;             /* channel weights */
     const mc_alias_table *choose; /* emitters by power in this channel */
+    unsigned effects;            /* the scene's at this pixel's spp */
     bool fixed_hit;              /* d_outer == 0: the one context */
     mc_pixel_ctx fixed;
     mc_outer_result fixed_result;
@@ -45,6 +46,8 @@ static const mc_param pixel_params[] = {
     {"x", "int", "", "pixel column, 0 at the left"},
     {"y", "int", "", "pixel row, 0 at the top"},
     {"channel", "name", "y", "y (Rec. 709 luminance), r, g or b"},
+    {"spp", "int", "scene", "samples per pixel (the scene's Sampler pixelsamples): 1 samples the "
+                            "pixel centre, without antialiasing dimensions"},
     {NULL, NULL, NULL, NULL},
 };
 
@@ -111,7 +114,7 @@ static mc_outer_result camera_stage(const mc_integrand *ig, const double *u, mc_
     const mc_pixel_scene *ps = d->ps;
     mc_vec3 org, dir;
     double weight, time;
-    mc_pixel_camera_ray(ps, d->x, d->y, u, &org, &dir, &weight, &time);
+    mc_pixel_camera_ray(ps, d->effects, d->x, d->y, u, &org, &dir, &weight, &time);
     if (!mc_pixel_first_hit(ps, org, dir, weight, time, c, counters)) {
         c->material = -1;
         return (mc_outer_result){0.0, true};
@@ -188,10 +191,19 @@ static void shadow_segment(const pixel_data *d, const mc_pixel_ctx *c, const dou
     mc_rt_offset(y, nl, target);
 }
 
+/* Can the shadow ray of x be blocked (the occluder rule, pixel_scene.c)? */
+static bool shadow_needed(const pixel_data *d, const mc_pixel_ctx *c, const double *x)
+{
+    const mc_pixel_scene *ps = d->ps;
+    return (ps->effects & MC_EFFECT_OCCLUDERS) &&
+           mc_pixel_shadow_needed(ps, c->shape,
+                                  (size_t)ps->lights.emitters[(int)x[X_EMITTER]].shape);
+}
+
 static double visibility(const pixel_data *d, const mc_pixel_ctx *c, const double *x,
                          mc_counters *counters)
 {
-    if (!(d->ps->effects & MC_EFFECT_OCCLUDERS))
+    if (!shadow_needed(d, c, x))
         return 1.0;
     float org[3], target[3];
     shadow_segment(d, c, x, org, target);
@@ -237,7 +249,7 @@ bool mc_pixel_shadow_ray(const mc_integrand *ig, const void *ctx, const double *
 {
     const pixel_data *d = data_of(ig);
     const mc_pixel_ctx *c = context(ig, ctx);
-    if (!c || !(d->ps->effects & MC_EFFECT_OCCLUDERS) || contribution(d, c, x) == 0.0)
+    if (!c || contribution(d, c, x) == 0.0 || !shadow_needed(d, c, x))
         return false;
     shadow_segment(d, c, x, org, target);
     *time = c->time;
@@ -413,6 +425,24 @@ static void light_sa_pdf(const mc_integrand *ig, const void *ctx, const double *
         pdf[i] = light_density(d, c, x + i * MC_PIXEL_DIM_X, true);
 }
 
+/* Without area lights the inner integral is 0: each technique consumes no
+ * numbers and makes a point with no emitter (f = 0) at the uniform density. */
+static void null_sample(const mc_integrand *ig, const void *ctx, const double *u, size_t count,
+                        double *x, double *pdf, mc_counters *counters)
+{
+    for (size_t i = 0; i < count; i++) {
+        mark_none(x + i * MC_PIXEL_DIM_X, mc_vec3_make(0, 0, 1));
+        pdf[i] = inv_two_pi;
+    }
+}
+
+static void null_pdf(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
+                     double *pdf, mc_counters *counters)
+{
+    for (size_t i = 0; i < count; i++)
+        pdf[i] = inv_two_pi;
+}
+
 /* ---- creation -------------------------------------------------------------- */
 
 static mc_technique technique(const char *name, int dim_u,
@@ -429,7 +459,7 @@ static void set_reference(mc_integrand *ig, const pixel_data *d)
 {
     const mc_pixel_scene *ps = d->ps;
     double rgb[3];
-    if (mc_pixel_analytic(ps, d->x, d->y, rgb)) {
+    if (mc_pixel_analytic(ps, d->effects, d->x, d->y, rgb)) {
         ig->has_reference = true;
         ig->reference = d->w[0] * rgb[0] + d->w[1] * rgb[1] + d->w[2] * rgb[2];
         ig->reference_stderr = 0.0;
@@ -468,6 +498,9 @@ static mc_status pixel_create(const mc_spec *spec, mc_integrand *ig, mc_error *e
     s = mc_spec_word(spec, "channel", "y", mc_channel_names, &channel, err);
     if (s)
         return s;
+    long spp = 0;
+    if (mc_spec_find(spec, "spp") && (s = mc_spec_int(spec, "spp", 0, 1, 1L << 24, &spp, err)))
+        return s;
     const mc_pixel_scene *ps;
     s = mc_pixel_scene_get(scene_name, &ps, err);
     if (s)
@@ -489,15 +522,19 @@ static mc_status pixel_create(const mc_spec *spec, mc_integrand *ig, mc_error *e
         if (!strcmp(channel, mc_channel_names[k]))
             d->channel = (mc_channel)k;
     d->w = mc_channel_weights[d->channel];
+    d->effects = mc_pixel_effects_at(ps, spp);
     d->choose = ps->lights.n ? &ps->lights.choose[d->channel] : NULL;
     ig->data = d;
 
     mc_strbuf sb = {0};
     mc_strbuf_printf(&sb, "pixel:scene=%s,x=%d,y=%d,channel=%s", scene_name, d->x, d->y,
                      mc_channel_names[d->channel]);
+    /* spp only when given: without it the scene's own count rules. */
+    if (spp > 0)
+        mc_strbuf_printf(&sb, ",spp=%ld", spp);
     ig->canonical = mc_strbuf_take(&sb);
 
-    ig->d_outer = ps->d_outer;
+    ig->d_outer = mc_pixel_outer_dims(d->effects);
     ig->ctx_size = sizeof(mc_pixel_ctx);
     ig->outer = pixel_outer;
     ig->domain = "hemisphere";
@@ -505,10 +542,10 @@ static mc_status pixel_create(const mc_spec *spec, mc_integrand *ig, mc_error *e
     ig->dim_x = MC_PIXEL_DIM_X;
     ig->eval = pixel_eval;
     int n = 0;
-    ig->techniques[n++] = technique("uniform", 2, uniform_sample, uniform_pdf);
-    ig->techniques[n++] = technique("cosine", 2, cosine_sample, cosine_pdf);
-    ig->techniques[n++] = technique("brdf", 2, brdf_sample, brdf_pdf);
     if (ps->lights.n > 0) {
+        ig->techniques[n++] = technique("uniform", 2, uniform_sample, uniform_pdf);
+        ig->techniques[n++] = technique("cosine", 2, cosine_sample, cosine_pdf);
+        ig->techniques[n++] = technique("brdf", 2, brdf_sample, brdf_pdf);
         ig->techniques[n++] = technique("light", 3, light_sample, light_pdf);
         if (ps->lights.has_sphere)
             ig->techniques[n++] = technique("light-solid-angle", 3, light_sa_sample, light_sa_pdf);
@@ -517,7 +554,11 @@ static mc_status pixel_create(const mc_spec *spec, mc_integrand *ig, mc_error *e
         ig->mis_default[0] = 3;
         ig->mis_default[1] = 2;
     } else {
-        /* No area light: the inner integral is 0 (point lights are in the term). */
+        /* No area light: the inner integral is 0 (point lights are in the
+         * term); the techniques keep their names but sample nothing. */
+        ig->techniques[n++] = technique("uniform", 0, null_sample, null_pdf);
+        ig->techniques[n++] = technique("cosine", 0, null_sample, null_pdf);
+        ig->techniques[n++] = technique("brdf", 0, null_sample, null_pdf);
         ig->preferred_technique = 2;
         ig->n_mis_default = 2;
         ig->mis_default[0] = 2;

@@ -1,7 +1,7 @@
 /* pixel.h: rendered direct-lighting pixels as integrands (DESIGN.md, "Pixels
  * and scenes"; lecture: "Applications: Direct Lighting").
  *
- *   pixel:scene=NAME|PATH,x=X,y=Y[,channel=y|r|g|b]
+ *   pixel:scene=NAME|PATH,x=X,y=Y[,channel=y|r|g|b][,spp=N]
  *
  * The value of pixel (X, Y) (Y = 0 the top row) of the scene's image in one
  * channel (luminance Y with Rec. 709 weights unless `channel` says otherwise):
@@ -35,10 +35,20 @@
  * which is the factorization roulette uses. When the scene has no occluders
  * (the effect set, below) V is 1 and no shadow ray is traced.
  *
- * Effects (DESIGN.md): derived from the scene. The outer stage has 2 numbers
- * for antialiasing (a filter of non-zero radius), 2 for depth of field (a lens
- * of non-zero radius): with neither, d_outer is 0, the camera ray is traced
- * once at creation and the outer stage is deterministic.
+ * Effects (DESIGN.md): derived from the scene (mc_pixel_effects_at). The
+ * outer stage has, in this order, 2 numbers for antialiasing (more than one
+ * sample per pixel over a filter of non-zero radius), 2 for depth of field (a
+ * lens of non-zero radius), 1 for motion blur (a moving camera or shape over
+ * an open shutter): with none, d_outer is 0, the camera ray is traced once at
+ * creation and the outer stage is deterministic (the pixel centre). The
+ * samples per pixel are the scene's Sampler pixelsamples unless the spec's
+ * `spp` says otherwise (`mcvar render --spp` passes it when it changes the
+ * rule). With no area light the inner integral is 0 and every technique
+ * consumes 0 numbers.
+ *
+ * Shadow rays (the occluder rule, pixel_scene.c): a shadow ray from a
+ * receiver shape toward a light (an emitting shape or a point light) is
+ * traced only when something other than the two could block it.
  *
  * Reference: exact where the scene allows (d_outer 0, no occluders, a Lambert
  * surface, polygonal or fully visible spherical emitters: Lambert's formula,
@@ -88,8 +98,16 @@ typedef struct mc_pixel_scene {
     mc_scene scene;
     mc_rt rt;
     mc_lights lights;
-    unsigned effects;
+    unsigned effects;        /* at the scene's own pixelsamples */
     int d_outer;
+    bool motion_bvh;         /* Embree geometry with two time steps was built */
+    size_t n_moving;         /* moving shapes */
+    /* The occluder rule per (receiver shape, light): free[shape * n_sources +
+     * source] is true when no shadow ray between them can be blocked; sources
+     * are the shapes' indices for area lights, then n_shapes + i for point
+     * light i. NULL when no pair is free. */
+    bool *free_pair;
+    size_t n_sources;
     /* camera: raster (px, py) -> camera direction (sx tan, sy tan, 1) */
     double screen[4];        /* x min, x max, y min, y max of the screen window */
     double tan_half_fov;
@@ -119,12 +137,33 @@ void mc_pixel_cache_clear(void);
  * base name without its extension. Caller frees. */
 char *mc_pixel_scene_short_name(const char *name_or_path);
 
-/* The exact value of pixel (x, y) in RGB where Lambert's formula applies
- * (see above); false when it does not. */
-bool mc_pixel_analytic(const mc_pixel_scene *ps, int x, int y, double rgb[3]);
+/* The exact value of pixel (x, y) in RGB under the effect set `effects`
+ * where Lambert's formula applies (see above); false when it does not. */
+bool mc_pixel_analytic(const mc_pixel_scene *ps, unsigned effects, int x, int y, double rgb[3]);
 
-/* `mcvar info`: effects, layout, dims, then geometry counts. */
-void mc_pixel_print_info(const mc_pixel_scene *ps, FILE *out);
+/* The effect set of the scene rendered at spp samples per pixel (spp 0: the
+ * scene's pixelsamples): antialiasing only when spp > 1. */
+unsigned mc_pixel_effects_at(const mc_pixel_scene *ps, long spp);
+/* Outer dimensions of an effect set: pixel 2, lens 2, time 1. */
+int mc_pixel_outer_dims(unsigned effects);
+/* May a shadow ray from a point of shape `receiver` toward source (an
+ * emitting shape's index, or n_shapes + i for point light i) be blocked? */
+static inline bool mc_pixel_shadow_needed(const struct mc_pixel_scene *ps, int receiver,
+                                          size_t source)
+{
+    return !ps->free_pair || !ps->free_pair[(size_t)receiver * ps->n_sources + source];
+}
+
+/* The sample-dimension layout under `effects` into buf: the outer blocks in
+ * their fixed order, pixel[2] lens[2] time[1] (those present), then the inner
+ * blocks of one sample of each MIS-default technique, light[3] brdf[2] (with
+ * area lights; none without, the inner integral being 0), or "none". Returns
+ * dims, the sum of the blocks. */
+int mc_pixel_layout(const mc_pixel_scene *ps, unsigned effects, char *buf, size_t size);
+
+/* `mcvar info` at spp samples per pixel (0: the scene's): effects, layout,
+ * dims, then geometry counts and whether a motion-blur BVH is built. */
+void mc_pixel_print_info(const mc_pixel_scene *ps, long spp, FILE *out);
 
 /* The shadow ray that evaluating x in the context of pixel integrand ig would
  * trace (for the ray benchmark): the segment and its shutter fraction (for

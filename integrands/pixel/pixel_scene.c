@@ -1,15 +1,25 @@
 /* pixel_scene.c: prepared scenes, cached by name for the whole process; the
  * effect set; reference images; the analytic reference; `mcvar info`.
  *
- * The occluder test is conservative: a scene has no occluders only when no
- * shadow ray can be blocked, which this file proves in one simple case: at most
- * one non-emitting shape, and it planar; at most one emitting shape, planar (a
- * mesh whose vertices lie on one plane, or a disk) or a sphere, lying strictly
- * on one side of the receiver's plane; and point lights only without area
- * lights. A ray from a point of a plane to a point off it meets the plane once,
- * a planar emitter meets its own shadow rays only at their ends, and a sphere's
- * hidden half is excluded analytically (pixel.c), so V = 1 for every shadow ray
- * there. Anything else has occluders. */
+ * The occluder rule (which shadow rays are traced). A shadow ray runs from a
+ * point x of a receiver shape R to a light: a point y of an emitting shape E,
+ * or a point light. It is skipped, V = 1, for the pair (R, light) when this
+ * file proves that nothing can block it:
+ *   - R is static and planar (a mesh whose vertices lie on one plane, or a
+ *     disk): a ray from a point of a plane to a point off it meets the plane
+ *     only at its start;
+ *   - the light is a point strictly off R's plane, or a static emitting shape
+ *     that is planar or a sphere and lies strictly on one side of R's plane: a
+ *     planar emitter meets its own shadow rays only at their ends, and a
+ *     sphere's hidden half is excluded analytically (pixel.c, V = 0 without a
+ *     ray), so the emitter cannot block its own light;
+ *   - and the scene has no other shape (point lights are not geometry).
+ * A planar emitter never lights itself (cos theta = 0 along its plane), and a
+ * lone sphere lights its inside along chords nothing can cross, so those
+ * pairs are free too. Every other pair traces its shadow rays: the rule is
+ * conservative, it never skips a ray that could be blocked, but it does not
+ * look for separating planes or disjoint bounds. The effect `occluders` is set
+ * when some pair is not free. */
 #include "integrands/pixel/render.h"
 
 #include <math.h>
@@ -96,37 +106,61 @@ static int side_of_plane(const mc_shape *s, mc_vec3 q, mc_vec3 m)
     return lo > 0 ? 1 : (hi < 0 ? -1 : 0);
 }
 
-static bool has_occluders(const mc_scene *s)
+/* The free pairs of the occluder rule (above): a table over receiver shapes
+ * and sources, or NULL when none is free (only scenes of at most two shapes
+ * can have one). Sets *any_blocked when some pair is not free. */
+static bool *free_pairs(const mc_scene *s, size_t n_sources, bool *any_blocked)
 {
-    int n_emit = 0, n_other = 0, emit = -1, other = -1;
-    for (size_t i = 0; i < s->n_shapes; i++) {
-        if (s->shapes[i].area_light >= 0) {
-            n_emit++;
-            emit = (int)i;
-        } else {
-            n_other++;
-            other = (int)i;
+    size_t n = s->n_shapes;
+    bool lights = s->n_point_lights > 0;
+    for (size_t i = 0; i < n; i++)
+        lights |= s->shapes[i].area_light >= 0;
+    *any_blocked = lights && n > 0; /* no light or no shape: no shadow ray at all */
+    if (!*any_blocked || n > 2)
+        return NULL;
+    bool *table = calloc(n * n_sources, sizeof *table);
+    if (!table)
+        return NULL;
+    bool any_free = false, blocked = false;
+    for (size_t r = 0; r < n; r++) {
+        const mc_shape *rs = &s->shapes[r];
+        mc_vec3 q, m;
+        bool planar = !rs->moving && shape_plane(rs, &q, &m);
+        for (size_t src = 0; src < n_sources; src++) {
+            bool ok = false;
+            if (src < n) {
+                const mc_shape *es = &s->shapes[src];
+                if (es->area_light < 0)
+                    continue; /* not a light: no pair */
+                mc_vec3 q2, m2;
+                bool e_planar = shape_plane(es, &q2, &m2);
+                if (src == r)
+                    ok = e_planar || (es->kind == MC_SHAPE_SPHERE && n == 1);
+                else
+                    ok = planar && !es->moving && (e_planar || es->kind == MC_SHAPE_SPHERE) &&
+                         side_of_plane(es, q, m) != 0;
+            } else {
+                const mc_point_light *pl = &s->point_lights[src - n];
+                double h = planar ? mc_vec3_dot(m, mc_vec3_sub(pl->position, q)) : 0.0;
+                ok = planar && n == 1 && h != 0.0;
+            }
+            table[r * n_sources + src] = ok;
+            any_free |= ok;
+            blocked |= !ok;
         }
     }
-    if (n_emit > 1 || n_other > 1 || (n_emit > 0 && s->n_point_lights > 0))
-        return true;
-    mc_vec3 q, m;
-    if (n_emit == 1 && s->shapes[emit].kind != MC_SHAPE_SPHERE &&
-        !shape_plane(&s->shapes[emit], &q, &m))
-        return true;
-    if (n_other == 1) {
-        if (!shape_plane(&s->shapes[other], &q, &m))
-            return true;
-        if (n_emit == 1 && side_of_plane(&s->shapes[emit], q, m) == 0)
-            return true;
+    *any_blocked = blocked;
+    if (!any_free) {
+        free(table);
+        return NULL;
     }
-    return false;
+    return table;
 }
 
 static unsigned scene_effects(const mc_scene *s, const mc_lights *lights)
 {
     unsigned e = 0;
-    if (s->filter.radius[0] > 0 || s->filter.radius[1] > 0)
+    if (s->pixel_samples > 1 && (s->filter.radius[0] > 0 || s->filter.radius[1] > 0))
         e |= MC_EFFECT_ANTIALIASING;
     if (s->camera.lens_radius > 0)
         e |= MC_EFFECT_DEPTH_OF_FIELD;
@@ -144,9 +178,29 @@ static unsigned scene_effects(const mc_scene *s, const mc_lights *lights)
         if (m->kind == MC_MATERIAL_PHONG && (m->ks[0] > 0 || m->ks[1] > 0 || m->ks[2] > 0))
             e |= MC_EFFECT_GLOSSY;
     }
-    if (has_occluders(s))
-        e |= MC_EFFECT_OCCLUDERS;
     return e;
+}
+
+static double shutter_fraction(const mc_scene *s, double t)
+{
+    double span = s->time_end - s->time_start;
+    return span > 0 ? mc_clamp((t - s->time_start) / span, 0.0, 1.0) : 0.0;
+}
+
+unsigned mc_pixel_effects_at(const mc_pixel_scene *ps, long spp)
+{
+    unsigned e = ps->effects & ~(unsigned)MC_EFFECT_ANTIALIASING;
+    const mc_filter *f = &ps->scene.filter;
+    long n = spp > 0 ? spp : ps->scene.pixel_samples;
+    if (n > 1 && (f->radius[0] > 0 || f->radius[1] > 0))
+        e |= MC_EFFECT_ANTIALIASING;
+    return e;
+}
+
+int mc_pixel_outer_dims(unsigned effects)
+{
+    return (effects & MC_EFFECT_ANTIALIASING ? 2 : 0) + (effects & MC_EFFECT_DEPTH_OF_FIELD ? 2 : 0) +
+           (effects & MC_EFFECT_MOTION_BLUR ? 1 : 0);
 }
 
 /* ---- the cache ------------------------------------------------------------ */
@@ -170,6 +224,7 @@ static void prepared_free(mc_pixel_scene *ps)
         return;
     mc_rt_free(&ps->rt);
     mc_lights_free(&ps->lights);
+    free(ps->free_pair);
     mc_pixel_filter_free(ps);
     reference_free(ps);
     mc_scene_free(&ps->scene);
@@ -226,18 +281,28 @@ static mc_status prepare(mc_pixel_scene *ps, mc_error *err)
     mc_status s = check_scene(&ps->scene, err);
     if (!s)
         s = mc_lights_init(&ps->lights, &ps->scene, err);
-    if (!s)
-        s = mc_rt_build(&ps->rt, &ps->scene, err);
     if (s)
         return s;
-    ps->effects = scene_effects(&ps->scene, &ps->lights);
     for (size_t i = 0; i < ps->scene.n_shapes; i++)
         if (ps->scene.shapes[i].moving && ps->scene.shapes[i].area_light >= 0)
             return mc_error_set(err, MC_EUSAGE, "%s: shape %zu is an area light that moves; "
                                 "emitters must be static", ps->scene.name, i);
-    ps->d_outer = (ps->effects & MC_EFFECT_ANTIALIASING ? 2 : 0) +
-                  (ps->effects & MC_EFFECT_DEPTH_OF_FIELD ? 2 : 0) +
-                  (ps->effects & MC_EFFECT_MOTION_BLUR ? 1 : 0);
+    ps->effects = scene_effects(&ps->scene, &ps->lights);
+    ps->n_sources = ps->scene.n_shapes + ps->scene.n_point_lights;
+    bool blocked;
+    ps->free_pair = free_pairs(&ps->scene, ps->n_sources, &blocked);
+    if (blocked)
+        ps->effects |= MC_EFFECT_OCCLUDERS;
+    ps->d_outer = mc_pixel_outer_dims(ps->effects);
+    for (size_t i = 0; i < ps->scene.n_shapes; i++)
+        ps->n_moving += ps->scene.shapes[i].moving;
+    /* Embree's motion blur only under the effect; otherwise moving shapes are
+     * built static at the one time every ray has (the shutter's opening). */
+    ps->motion_bvh = (ps->effects & MC_EFFECT_MOTION_BLUR) && ps->n_moving > 0;
+    s = mc_rt_build(&ps->rt, &ps->scene, ps->motion_bvh,
+                    shutter_fraction(&ps->scene, ps->scene.camera.shutter_open), err);
+    if (s)
+        return s;
     double aspect = (double)ps->scene.xres / ps->scene.yres;
     if (aspect > 1) {
         ps->screen[0] = -aspect, ps->screen[1] = aspect, ps->screen[2] = -1, ps->screen[3] = 1;
@@ -400,13 +465,13 @@ char *mc_pixel_scene_short_name(const char *name_or_path)
 
 /* ---- the analytic reference ----------------------------------------------- */
 
-bool mc_pixel_analytic(const mc_pixel_scene *ps, int x, int y, double rgb[3])
+bool mc_pixel_analytic(const mc_pixel_scene *ps, unsigned effects, int x, int y, double rgb[3])
 {
-    if (ps->d_outer != 0 || (ps->effects & MC_EFFECT_OCCLUDERS))
+    if (mc_pixel_outer_dims(effects) != 0 || (ps->effects & MC_EFFECT_OCCLUDERS))
         return false;
     mc_vec3 org, dir;
     double weight, time;
-    mc_pixel_camera_ray(ps, x, y, NULL, &org, &dir, &weight, &time);
+    mc_pixel_camera_ray(ps, effects, x, y, NULL, &org, &dir, &weight, &time);
     mc_pixel_ctx ctx;
     mc_counters counters = {0};
     if (!mc_pixel_first_hit(ps, org, dir, weight, time, &ctx, &counters)) {
@@ -449,34 +514,54 @@ bool mc_pixel_analytic(const mc_pixel_scene *ps, int x, int y, double rgb[3])
 
 /* ---- mcvar info ------------------------------------------------------------ */
 
-void mc_pixel_print_info(const mc_pixel_scene *ps, FILE *out)
+int mc_pixel_layout(const mc_pixel_scene *ps, unsigned effects, char *buf, size_t size)
+{
+    static const struct {
+        unsigned effect;
+        const char *name;
+        int dims;
+    } outer[] = {
+        {MC_EFFECT_ANTIALIASING, "pixel", 2},
+        {MC_EFFECT_DEPTH_OF_FIELD, "lens", 2},
+        {MC_EFFECT_MOTION_BLUR, "time", 1},
+    };
+    size_t len = 0;
+    int dims = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < 3; i++)
+        if (effects & outer[i].effect) {
+            len += (size_t)snprintf(buf + len, len < size ? size - len : 0, "%s%s[%d]",
+                                    len ? " " : "", outer[i].name, outer[i].dims);
+            dims += outer[i].dims;
+        }
+    /* The inner blocks: one sample of each technique of the MIS default (pixel.c),
+     * light then brdf; none without area lights (the inner integral is 0). */
+    if (ps->lights.n > 0) {
+        len += (size_t)snprintf(buf + len, len < size ? size - len : 0, "%slight[3] brdf[2]",
+                                len ? " " : "");
+        dims += 5;
+    }
+    if (!len)
+        snprintf(buf, size, "none");
+    return dims;
+}
+
+void mc_pixel_print_info(const mc_pixel_scene *ps, long spp, FILE *out)
 {
     const mc_scene *s = &ps->scene;
+    unsigned effects = mc_pixel_effects_at(ps, spp);
     fprintf(out, "effects:");
     int shown = 0;
     for (int i = 0; i < MC_N_EFFECTS; i++)
-        if (ps->effects & (1u << i)) {
+        if (effects & (1u << i)) {
             fprintf(out, " %s", effect_names[i]);
             shown++;
         }
     fprintf(out, "%s\n", shown ? "" : " none");
-    fprintf(out, "layout: outer [");
-    const char *sep = "";
-    if (ps->effects & MC_EFFECT_ANTIALIASING) {
-        fprintf(out, "film.x film.y");
-        sep = " ";
-    }
-    if (ps->effects & MC_EFFECT_DEPTH_OF_FIELD) {
-        fprintf(out, "%slens.u lens.v", sep);
-        sep = " ";
-    }
-    if (ps->effects & MC_EFFECT_MOTION_BLUR)
-        fprintf(out, "%stime", sep);
-    fprintf(out, "] inner uniform [dir.cos dir.phi]");
-    if (ps->lights.n > 0)
-        fprintf(out, " light [emitter point.u point.v]");
-    fprintf(out, "\n");
-    fprintf(out, "dims: %d\n", ps->d_outer + 2);
+    char layout[256];
+    int dims = mc_pixel_layout(ps, effects, layout, sizeof layout);
+    fprintf(out, "layout: %s\n", layout);
+    fprintf(out, "dims: %d\n", dims);
     fprintf(out, "scene: %s\n", ps->key);
     fprintf(out, "image: %d x %d\n", s->xres, s->yres);
     static const char *const filters[] = {"box", "gaussian", "mitchell"};
@@ -503,10 +588,31 @@ void mc_pixel_print_info(const mc_pixel_scene *ps, FILE *out)
     fprintf(out, "materials: %zu (diffuse %zu, phong %zu)\n", s->n_materials, diffuse, phong);
     fprintf(out, "area lights: %zu (%zu emitting primitives)\n", s->n_area_lights, ps->lights.n);
     fprintf(out, "point lights: %zu\n", s->n_point_lights);
-    fprintf(out, "techniques: uniform cosine brdf%s%s\n", ps->lights.n ? " light" : "",
-            ps->lights.has_sphere ? " light-solid-angle" : "");
+    fprintf(out, "motion-blur BVH: ");
+    if (ps->motion_bvh)
+        fprintf(out, "yes (2 time steps; moving shapes: %zu)\n", ps->n_moving);
+    else if (ps->n_moving)
+        fprintf(out, "no (the shutter does not open; moving shapes built in their pose at it: "
+                     "%zu)\n", ps->n_moving);
+    else
+        fprintf(out, "no\n");
+    int d = ps->lights.n ? 2 : 0;
+    fprintf(out, "techniques: uniform[%d] cosine[%d] brdf[%d]%s%s\n", d, d, d,
+            ps->lights.n ? " light[3]" : "", ps->lights.has_sphere ? " light-solid-angle[3]" : "");
+    fprintf(out, "samples per pixel: %ld%s\n", spp > 0 ? spp : (long)s->pixel_samples,
+            spp > 0 ? "" : " (the scene's)");
+    size_t free_pairs = 0, pairs = 0;
+    for (size_t r = 0; r < s->n_shapes; r++)
+        for (size_t src = 0; src < ps->n_sources; src++)
+            if (src >= s->n_shapes || s->shapes[src].area_light >= 0) {
+                pairs++;
+                free_pairs += !mc_pixel_shadow_needed(ps, (int)r, src) ||
+                              !(ps->effects & MC_EFFECT_OCCLUDERS);
+            }
+    fprintf(out, "shadow rays: %zu of %zu (receiver, light) pairs need none\n", free_pairs, pairs);
     fprintf(out, "reference: %s\n",
             ps->reference[0] ? "image"
-            : (ps->d_outer == 0 && !(ps->effects & MC_EFFECT_OCCLUDERS)) ? "analytic where Lambert's formula applies"
-                                                                          : "none");
+            : (mc_pixel_outer_dims(effects) == 0 && !(ps->effects & MC_EFFECT_OCCLUDERS))
+                ? "analytic where Lambert's formula applies"
+                : "none");
 }

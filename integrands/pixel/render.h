@@ -42,12 +42,13 @@ typedef struct mc_pixel_ctx {
     double time;      /* the shutter fraction s of the camera sample */
 } mc_pixel_ctx;
 
-/* The camera ray through film point (x + 0.5 + o) of pixel (x, y): u holds the
- * outer stage's numbers (2 for the film offset under antialiasing, then 2 for
- * the lens under depth of field, then 1 for the time under motion blur); NULL
- * when d_outer is 0. *time gets the shutter fraction s. */
-void mc_pixel_camera_ray(const mc_pixel_scene *ps, int x, int y, const double *u, mc_vec3 *org,
-                         mc_vec3 *dir, double *weight, double *time);
+/* The camera ray through film point (x + 0.5 + o) of pixel (x, y) under the
+ * effect set `effects` (mc_pixel_effects_at): u holds the outer stage's
+ * numbers in the layout's order (2 for the film offset under antialiasing,
+ * then 2 for the lens under depth of field, then 1 for the time under motion
+ * blur); NULL when there are none. *time gets the shutter fraction s. */
+void mc_pixel_camera_ray(const mc_pixel_scene *ps, unsigned effects, int x, int y, const double *u,
+                         mc_vec3 *org, mc_vec3 *dir, double *weight, double *time);
 
 /* Trace the camera ray at shutter fraction time and fill ctx; false when it
  * escapes. */
@@ -55,7 +56,8 @@ bool mc_pixel_first_hit(const mc_pixel_scene *ps, mc_vec3 org, mc_vec3 dir, doub
                         double time, mc_pixel_ctx *ctx, mc_counters *counters);
 
 /* The outer term in RGB, before the filter weight: Le of the hit surface
- * toward the camera plus each point light's f Ip cos / r^2 V. */
+ * toward the camera plus each point light's f Ip cos / r^2 V (a shadow ray
+ * only where the occluder rule asks for one, pixel_scene.c). */
 void mc_pixel_term_rgb(const mc_pixel_scene *ps, const mc_pixel_ctx *ctx, double rgb[3],
                        mc_counters *counters);
 

@@ -186,14 +186,16 @@ static bool analytic_hit(const mc_rt_analytic *a, mc_vec3 o, mc_vec3 d, double t
 static void analytic_bounds(const struct RTCBoundsFunctionArguments *args)
 {
     const mc_rt_analytic *a = args->geometryUserPtr;
-    /* Both poses: the box holds the shape at every time of the shutter. */
-    double c0[3] = {a->center.x, a->center.y, a->center.z};
-    double c1[3] = {a->center1.x, a->center1.y, a->center1.z};
+    /* A moving shape has two time steps: the box at each pose, which Embree
+     * interpolates; the shape's box (centre +- radius) moves linearly with its
+     * centre, so the interpolated box holds it at every time. */
+    mc_vec3 c = a->moving && args->timeStep == 1 ? a->center1 : a->center;
+    double cc[3] = {c.x, c.y, c.z};
     float lo[3], hi[3];
     for (int k = 0; k < 3; k++) {
         /* Round outward so the float box contains the double surface. */
-        lo[k] = nextafterf((float)(fmin(c0[k], c1[k]) - a->radius), -INFINITY);
-        hi[k] = nextafterf((float)(fmax(c0[k], c1[k]) + a->radius), INFINITY);
+        lo[k] = nextafterf((float)(cc[k] - a->radius), -INFINITY);
+        hi[k] = nextafterf((float)(cc[k] + a->radius), INFINITY);
     }
     struct RTCBounds *b = args->bounds_o;
     b->lower_x = lo[0], b->lower_y = lo[1], b->lower_z = lo[2];
@@ -244,7 +246,8 @@ static void analytic_occluded(const struct RTCOccludedFunctionNArguments *args)
 
 /* ---- building ------------------------------------------------------------ */
 
-static RTCGeometry new_geometry(RTCDevice dev, const mc_shape *s, mc_rt_analytic *a)
+static RTCGeometry new_geometry(RTCDevice dev, const mc_shape *s, mc_rt_analytic *a, bool motion,
+                                double s_static)
 {
     RTCGeometry g;
     if (s->kind == MC_SHAPE_MESH) {
@@ -252,16 +255,23 @@ static RTCGeometry new_geometry(RTCDevice dev, const mc_shape *s, mc_rt_analytic
         if (!g)
             return NULL;
         bool moving = s->moving && s->p1;
-        if (moving)
+        if (moving && motion)
             rtcSetGeometryTimeStepCount(g, 2); /* the poses at s = 0 and s = 1 */
-        for (unsigned step = 0; step < (moving ? 2u : 1u); step++) {
-            const double *p = step ? s->p1 : s->p0;
+        for (unsigned step = 0; step < (moving && motion ? 2u : 1u); step++) {
             float *v = rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, step, RTC_FORMAT_FLOAT3,
                                                3 * sizeof(float), s->n_vertices);
             if (!v) {
                 rtcReleaseGeometry(g);
                 return NULL;
             }
+            if (moving && !motion) { /* the one pose the rays see */
+                for (uint32_t i = 0; i < s->n_vertices; i++) {
+                    mc_vec3 p = vertex(s, i, s_static);
+                    v[3 * i] = (float)p.x, v[3 * i + 1] = (float)p.y, v[3 * i + 2] = (float)p.z;
+                }
+                continue;
+            }
+            const double *p = step ? s->p1 : s->p0;
             for (size_t i = 0; i < 3 * s->n_vertices; i++)
                 v[i] = (float)p[i];
         }
@@ -284,6 +294,14 @@ static RTCGeometry new_geometry(RTCDevice dev, const mc_shape *s, mc_rt_analytic
         a->center1 = s->moving ? s->center1 : s->center0;
         a->normal1 = s->moving ? mc_vec3_normalize(s->normal1) : a->normal;
         a->radius = s->radius;
+        if (s->moving && !motion) { /* static in the pose at s_static */
+            analytic_pose(a, s_static, &a->center, &a->normal);
+            a->center1 = a->center;
+            a->normal1 = a->normal;
+            a->moving = false;
+        }
+        if (a->moving)
+            rtcSetGeometryTimeStepCount(g, 2);
         rtcSetGeometryUserPrimitiveCount(g, 1);
         rtcSetGeometryUserData(g, a);
         rtcSetGeometryBoundsFunction(g, analytic_bounds, NULL);
@@ -302,7 +320,8 @@ static mc_status check_device(RTCDevice dev, const char *what, mc_error *err)
     return MC_OK;
 }
 
-mc_status mc_rt_build(mc_rt *rt, const mc_scene *scene, mc_error *err)
+mc_status mc_rt_build(mc_rt *rt, const mc_scene *scene, bool motion, double s_static,
+                      mc_error *err)
 {
     memset(rt, 0, sizeof *rt);
     rt->scene = scene;
@@ -329,7 +348,7 @@ mc_status mc_rt_build(mc_rt *rt, const mc_scene *scene, mc_error *err)
         for (int pass = 0; pass < 2; pass++) {
             if (pass == 1 && s->area_light < 0)
                 break;
-            RTCGeometry g = new_geometry(dev, s, &rt->analytic[i]);
+            RTCGeometry g = new_geometry(dev, s, &rt->analytic[i], motion, s_static);
             if (!g) {
                 mc_rt_free(rt);
                 return mc_error_set(err, MC_EIO, "embree: could not create the geometry of shape %zu",

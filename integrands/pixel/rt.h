@@ -13,7 +13,8 @@
  * surfaces rays hit are exactly the analytic surfaces the light sampler samples
  * (a tessellated emitter beside an analytic sampler would bias MIS).
  *
- * Motion blur: a moving mesh is an Embree triangle geometry of two time steps
+ * Motion blur (only when the scene has the effect, mc_rt_build): a moving
+ * mesh is an Embree triangle geometry of two time steps
  * (its start and end poses, linearly interpolated by Embree at the ray's
  * time); a moving sphere or disk interpolates its centre (and normal) in the
  * callbacks, its bounds the union of both poses. Times here are shutter
@@ -73,8 +74,13 @@ RTCDevice mc_rt_device(mc_error *err);
 /* Release the device; every scene must be freed before. */
 void mc_rt_device_release(void);
 
-/* Build both Embree scenes of scene (which must outlive rt). */
-mc_status mc_rt_build(mc_rt *rt, const mc_scene *scene, mc_error *err);
+/* Build both Embree scenes of scene (which must outlive rt). With motion,
+ * moving meshes get two time steps (Embree's motion-blur BVH) and moving
+ * spheres and disks interpolate by the ray's time; without, every moving
+ * shape is built static in its pose at shutter fraction s_static, the time
+ * every ray then carries. */
+mc_status mc_rt_build(mc_rt *rt, const mc_scene *scene, bool motion, double s_static,
+                      mc_error *err);
 void mc_rt_free(mc_rt *rt);
 
 /* The oriented unit normal of a shape at a point on it, at shutter fraction s
