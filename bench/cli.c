@@ -45,6 +45,8 @@ mc_status mc_cli_parse_n_list(const char *s, uint64_t **ns, size_t *count, mc_er
         }
         return MC_OK;
     }
+    if (!*s || *s == ',' || s[strlen(s) - 1] == ',' || strstr(s, ",,"))
+        return mc_error_set(err, MC_EUSAGE, "'%s' has an empty element (n list: 16,64,256)", s);
     char *copy = strdup(s);
     mc_status status = MC_OK;
     for (char *tok = strtok(copy, ","); tok && !status; tok = strtok(NULL, ",")) {

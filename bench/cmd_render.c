@@ -509,6 +509,12 @@ int mc_cmd_render(int argc, char **argv)
     }
     if (!opt.spp)
         opt.spp = (uint64_t)ps->scene.pixel_samples;
+    mc_estimator *check_est; /* a bad -e is found before the folder is made */
+    if (mc_estimator_create(opt.estimator, &check_est, &err)) {
+        fprintf(stderr, "mcvar render: %s\n", err.msg);
+        return MC_EUSAGE;
+    }
+    mc_estimator_free(check_est);
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
         fprintf(stderr, "mcvar render: %s: cannot create the folder: %s\n", dir, strerror(errno));
         return MC_EIO;

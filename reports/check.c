@@ -333,10 +333,22 @@ static char *read_text(const char *path, mc_error *err)
     char buf[65536];
     size_t got;
     while ((got = fread(buf, 1, sizeof buf, f)) > 0) {
-        if (memchr(buf, '\0', got)) {
+        const char *nul = memchr(buf, '\0', got);
+        if (nul) {
+            size_t line = 1, col = 1;
+            for (size_t i = 0; i < sb.len; i++, col++)
+                if (sb.data[i] == '\n') {
+                    line++;
+                    col = 0;
+                }
+            for (const char *c = buf; c < nul; c++, col++)
+                if (*c == '\n') {
+                    line++;
+                    col = 0;
+                }
             fclose(f);
             mc_strbuf_free(&sb);
-            mc_error_set(err, MC_EUSAGE, "%s: a NUL byte: not a text file", path);
+            mc_error_set(err, MC_EUSAGE, "%s:%zu:%zu: a NUL byte: not a text file", path, line, col);
             return NULL;
         }
         mc_strbuf_printf(&sb, "%.*s", (int)got, buf);

@@ -273,8 +273,16 @@ mc_status mc_csv_parse(const char *path, const char *text, size_t len, mc_row **
 {
     *rows_out = NULL;
     *count_out = 0;
-    if (strlen(text) != len)
-        return mc_error_set(err, MC_EUSAGE, "%s: contains a NUL byte; not a CSV file", path);
+    if (strlen(text) != len) {
+        size_t at = strlen(text), line = 1, col = 1;
+        for (size_t i = 0; i < at; i++, col++)
+            if (text[i] == '\n') {
+                line++;
+                col = 0;
+            }
+        return mc_error_set(err, MC_EUSAGE, "%s:%zu:%zu: a NUL byte; not a CSV file", path, line,
+                            col);
+    }
     size_t header_len = strlen(mc_csv_header);
     if (strncmp(text, mc_csv_header, header_len) != 0 ||
         !strchr("\r\n", text[header_len])) { /* strchr matches the final NUL too */

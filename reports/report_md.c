@@ -12,6 +12,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__x86_64__) || defined(__i386__)
+#include <xmmintrin.h>
+#endif
+#include <stdbool.h>
 
 #include "core/spec.h"
 #include "reports/analysis.h"
@@ -74,10 +78,29 @@ static void put_range(mc_strbuf *md, const char *what, uint64_t lo, uint64_t hi)
                          (unsigned long long)hi);
 }
 
+/* The floating-point mode the sweep ran in: subnormals flushed or kept
+ * (issue 7: results are compared with flush-to-zero on and off). */
+static const char *float_mode(void)
+{
+#if defined(__x86_64__) || defined(__i386__)
+    unsigned csr = _mm_getcsr();
+    bool ftz = csr & 0x8000, daz = csr & 0x0040;
+    if (ftz && daz)
+        return "subnormals flushed (MXCSR flush-to-zero and denormals-are-zero on)";
+    if (ftz || daz)
+        return ftz ? "MXCSR flush-to-zero on, denormals-are-zero off"
+                   : "MXCSR denormals-are-zero on, flush-to-zero off";
+    return "IEEE 754 with subnormals (MXCSR flush-to-zero and denormals-are-zero off)";
+#else
+    return "the platform's default";
+#endif
+}
+
 static void provenance(mc_strbuf *md, const mc_analysis *a, const char *command_line)
 {
     mc_strbuf_printf(md, "# mcvar report\n\nProduced by mcvar %s with\n\n```\n%s\n```\n\n",
                      MC_VERSION, command_line ? command_line : "(command line not recorded)");
+    mc_strbuf_printf(md, "Floating point: %s.\n\n", float_mode());
     if (a->row_count == 0) {
         mc_strbuf_printf(md, "The sweep produced no rows.\n\n");
         return;

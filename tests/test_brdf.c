@@ -23,23 +23,7 @@
 #include "core/rng.h"
 #include "core/stats.h"
 #include "integrands/pixel/brdf.h"
-
-static int passed, failed;
-
-static void check(bool ok, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void check(bool ok, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    printf("%s: ", ok ? "ok  " : "FAIL");
-    vprintf(fmt, ap);
-    printf("\n");
-    va_end(ap);
-    if (ok)
-        passed++;
-    else
-        failed++;
-}
+#include "tests/check.h"
 
 static const double pi = 3.14159265358979323846;
 static const double w_lum[3] = {0.2126, 0.7152, 0.0722};
@@ -232,6 +216,5 @@ int main(void)
         check(fabs(s - 1.0) < 1e-4, "integral of the sampling pdf %.6f == %.0f", s, 1.0);
     }
 
-    printf("%d passed, %d failed\n", passed, failed);
-    return failed ? 1 : 0;
+    return check_summary();
 }

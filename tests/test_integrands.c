@@ -48,23 +48,7 @@
 #include "core/stats.h"
 #include "integrands/analytic/analytic.h"
 #include "integrands/integrand.h"
-
-static int passed, failed;
-
-static void check(bool ok, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void check(bool ok, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    printf("%s ", ok ? "pass" : "FAIL");
-    vprintf(fmt, ap);
-    printf("\n");
-    va_end(ap);
-    if (ok)
-        passed++;
-    else
-        failed++;
-}
+#include "tests/check.h"
 
 static mc_integrand *make(const char *spec)
 {
@@ -1012,6 +996,5 @@ int main(void)
     check_mis("broad-narrow:mass=0.5");
     check_specs();
     decide_ztests();
-    printf("%d passed, %d failed\n", passed, failed);
-    return failed ? 1 : 0;
+    return check_summary();
 }

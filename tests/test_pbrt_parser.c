@@ -28,23 +28,7 @@
 #include "core/rng.h"
 #include "integrands/pixel/scene.h"
 #include "integrands/pixel/transform.h"
-
-static int n_passed, n_failed;
-
-static void check(bool ok, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void check(bool ok, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    printf("%s ", ok ? "ok  " : "FAIL");
-    vprintf(fmt, ap);
-    printf("\n");
-    va_end(ap);
-    if (ok)
-        n_passed++;
-    else
-        n_failed++;
-}
+#include "tests/check.h"
 
 /* Warnings seen during one load. */
 typedef struct warnings {
@@ -589,14 +573,14 @@ static void test_include(void)
           "an error in an included file is at that file's line:col: %s", err.msg);
     mc_scene_free(&sc);
 
-    /* a file that is there but cannot be read (a folder): MC_EIO; missing:
-     * MC_EUSAGE, at the Include */
+    /* a folder named as a scene file is an input error (MC_EUSAGE), at the
+     * Include, as a missing file is */
     s = mc_scene_load_string("top", "WorldBegin\nInclude \"inc\"\n", tmpdir, &sc, NULL, NULL, &err);
-    check(s == MC_EIO && at_position(err.msg, "top", 2, 1), "an unreadable Include is MC_EIO: %s",
-          err.msg);
+    check(s == MC_EUSAGE && at_position(err.msg, "top", 2, 1),
+          "a folder as an Include is MC_EUSAGE: %s", err.msg);
     mc_scene_free(&sc);
     s = mc_scene_load_file(sub, &sc, NULL, NULL, &err);
-    check(s == MC_EIO, "an unreadable top-level file is MC_EIO: %s", err.msg);
+    check(s == MC_EUSAGE, "a folder as the top-level file is MC_EUSAGE: %s", err.msg);
     mc_scene_free(&sc);
     snprintf(path, sizeof path, "%s/nothing.pbrt", tmpdir);
     s = mc_scene_load_file(path, &sc, NULL, NULL, &err);
@@ -891,6 +875,6 @@ int main(int argc, char **argv)
     check(n_bad >= 25, "at least 25 files in tests/bad_scenes (%d)", n_bad);
     test_builtins();
     test_mutations(bad_dir, scenes_dir);
-    printf("%d passed, %d failed\n", n_passed, n_failed);
-    return n_failed ? 1 : 0;
+    printf("%d passed, %d failed\n", check_passed, check_failed);
+    return check_failed ? 1 : 0;
 }

@@ -30,8 +30,7 @@
  *    Gauss-Legendre quadrature of the term over the pixel's box filter.
  *
  * Pixels where the camera sees the light itself are left out: their value is
- * the outer term Le, which an outer stage without dimensions carries only if
- * the estimators call it (integrand.h). */
+ * the outer term Le alone, which test_pixel_effects_render checks. */
 #include <math.h>
 #include <stdarg.h>
 #include <stdbool.h>
@@ -43,23 +42,7 @@
 #include "core/stats.h"
 #include "estimators/estimator.h"
 #include "integrands/pixel/pixel.h"
-
-static int passed, failed;
-
-static void check(bool ok, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void check(bool ok, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    printf("%s: ", ok ? "ok  " : "FAIL");
-    vprintf(fmt, ap);
-    printf("\n");
-    va_end(ap);
-    if (ok)
-        passed++;
-    else
-        failed++;
-}
+#include "tests/check.h"
 
 /* Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n). */
 static void gauss_legendre(int n, double *x, double *w)
@@ -266,8 +249,8 @@ int main(int argc, char **argv)
     if (mc_scene_load(scene_name, &scene, NULL, NULL, &err)) {
         printf("skip: %s\n", err.msg);
         mc_scene_free(&scene);
-        printf("%d passed, %d failed\n", passed, failed);
-        return failed ? 1 : 77;
+        printf("%d passed, %d failed\n", check_passed, check_failed);
+        return check_failed ? 1 : 77;
     }
     /* One sample position per pixel: the pixel centre. */
     scene.filter.radius[0] = scene.filter.radius[1] = 0.0;
@@ -378,6 +361,5 @@ int main(int argc, char **argv)
         mc_integrand_free(ig);
     }
     test_point_lights(level);
-    printf("%d passed, %d failed\n", passed, failed);
-    return failed ? 1 : 0;
+    return check_summary();
 }

@@ -29,23 +29,7 @@
 #include "core/stats.h"
 #include "estimators/estimator.h"
 #include "integrands/pixel/pixel.h"
-
-static int passed, failed;
-
-static void check(bool ok, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void check(bool ok, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    printf("%s: ", ok ? "ok  " : "FAIL");
-    vprintf(fmt, ap);
-    printf("\n");
-    va_end(ap);
-    if (ok)
-        passed++;
-    else
-        failed++;
-}
+#include "tests/check.h"
 
 enum { N = 16, M = 16 };
 
@@ -118,7 +102,7 @@ int main(void)
         !pool(ps, "veach-mis-centre", "importance:technique=light", 12, &light) ||
         !pool(ps, "veach-mis-centre", "importance:technique=brdf", 13, &brdf) ||
         !pool(ps, "veach-mis-centre", "importance:technique=light", 14, &light2)) {
-        printf("%d passed, %d failed\n", passed, failed);
+        printf("%d passed, %d failed\n", check_passed, check_failed);
         return 1;
     }
     double pixels = (double)ps->scene.xres * ps->scene.yres;
@@ -138,6 +122,5 @@ int main(void)
     double p = mc_fdist_upper(f, dof(&light), dof(&light2));
     check(p >= level, "control: light-only is not 'better' than itself under another seed: ratio "
           "%.3g, p %.3g", f, p);
-    printf("%d passed, %d failed\n", passed, failed);
-    return failed ? 1 : 0;
+    return check_summary();
 }

@@ -40,23 +40,7 @@
 #include "core/stats.h"
 #include "estimators/estimator.h"
 #include "integrands/pixel/pixel.h"
-
-static int passed, failed;
-
-static void check(bool ok, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void check(bool ok, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    printf("%s: ", ok ? "ok  " : "FAIL");
-    vprintf(fmt, ap);
-    printf("\n");
-    va_end(ap);
-    if (ok)
-        passed++;
-    else
-        failed++;
-}
+#include "tests/check.h"
 
 /* Each estimator with the techniques its samples come from (NULL: MIS, judged
  * by the mixture q). */
@@ -358,6 +342,5 @@ int main(void)
     test_scene("veach-mis", true);
     test_scene("dof-spheres", false);
     test_scene("motion-quad", false);
-    printf("%d passed, %d failed\n", passed, failed);
-    return failed ? 1 : 0;
+    return check_summary();
 }

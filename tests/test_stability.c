@@ -1202,6 +1202,11 @@ static void case_unreliable_variance(void)
                   (unsigned long long)seed, row.variance);
             mc_row_free(&row);
         }
+    if (UNDER_VALGRIND()) {
+        printf("  (under valgrind the 10 seeds of inverse-power:p=0.6,s=0.3, reported only, are "
+               "left out)\n");
+        return;
+    }
     int flagged = 0;
     for (uint64_t seed = 1; seed <= 10; seed++) {
         mc_row row;
@@ -1261,6 +1266,13 @@ static void case_denormals(void)
     for (int mode = 0; mode < 2; mode++) {
         unsigned csr = mode ? (saved | MXCSR_FTZ | MXCSR_DAZ) : (saved & ~(unsigned)(MXCSR_FTZ | MXCSR_DAZ));
         _mm_setcsr(csr);
+        if ((_mm_getcsr() & (MXCSR_FTZ | MXCSR_DAZ)) != (csr & (MXCSR_FTZ | MXCSR_DAZ))) {
+            /* valgrind, for one, keeps MXCSR at its default and computes subnormals */
+            printf("  skipped: the mode %s cannot be set here (MXCSR reads back 0x%04x)\n",
+                   mode_name(csr), _mm_getcsr());
+            _mm_setcsr(saved);
+            return;
+        }
         /* DAZ: a subnormal operand counts as 0; FTZ: a subnormal result becomes 0.
          * Read the bits, since under DAZ even `x == 0` is true of a subnormal x. */
         volatile double sub = 1e-310, tiny = 1e-300, one = 1.0, scale = 1e-10;

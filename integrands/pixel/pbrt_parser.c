@@ -2650,7 +2650,10 @@ static mc_status read_file(parser *p, const char *path, const token *at, char **
     struct stat st;
     if (fstat(fd, &st) || !S_ISREG(st.st_mode)) {
         close(fd);
-        return fail_at(p, MC_EIO, file, line, col, "cannot read '%s': not a regular file", shown);
+        /* a folder or a device named as a scene is an input error, like a
+         * missing file (exit 2); a read that fails later is MC_EIO */
+        return fail_at(p, MC_EUSAGE, file, line, col, "cannot read '%s': not a regular file",
+                       shown);
     }
     if ((uintmax_t)st.st_size > MAX_FILE_BYTES) {
         close(fd);
