@@ -135,7 +135,7 @@ static int parse_sweep_args(int argc, char **argv, sweep_args *a, const char **r
             a->estimators[a->n_estimators++] = *e;
         }
     if (!n_text)
-        n_text = a->quick ? "64,256,1024" : "16..16384";
+        n_text = a->quick ? "64,256,1024" : "16..65536";
     if (a->quick && !m_given)
         a->replicates = 64;
     mc_error err;
