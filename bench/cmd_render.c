@@ -515,8 +515,8 @@ int mc_cmd_render(int argc, char **argv)
         return MC_EUSAGE;
     }
     mc_estimator_free(check_est);
-    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-        fprintf(stderr, "mcvar render: %s: cannot create the folder: %s\n", dir, strerror(errno));
+    if (mc_cli_ensure_dir(dir, &err)) {
+        fprintf(stderr, "mcvar render: %s\n", err.msg);
         return MC_EIO;
     }
     mc_render_result r;

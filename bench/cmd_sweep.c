@@ -258,27 +258,6 @@ static bool same_cell(const mc_row *r, const char *integrand, const char *estima
            !strcmp(r->integrand, integrand) && !strcmp(r->estimator, estimator);
 }
 
-static mc_status ensure_dir(const char *dir, mc_error *err)
-{
-    char *path = strdup(dir);
-    for (char *p = path + 1; *p; p++) {
-        if (*p != '/')
-            continue;
-        *p = '\0';
-        mkdir(path, 0777);
-        *p = '/';
-    }
-    int rc = mkdir(path, 0777);
-    mc_status s = MC_OK;
-    if (rc && errno != EEXIST)
-        s = mc_error_set(err, MC_EIO, "%s: cannot create the output folder: %s", dir,
-                         strerror(errno));
-    else if (access(path, W_OK))
-        s = mc_error_set(err, MC_EIO, "%s: the output folder is not writable: %s", dir,
-                         strerror(errno));
-    free(path);
-    return s;
-}
 
 static char *join_command_line(int argc, char **argv)
 {
@@ -341,7 +320,7 @@ static int run_sweep(int argc, char **argv, const sweep_args *a, bool resuming)
     if (!status && n_pairs == 0)
         status = mc_error_set(&err, MC_EUSAGE, "no estimator applies to any integrand given");
     if (!status)
-        status = ensure_dir(a->dir, &err);
+        status = mc_cli_ensure_dir(a->dir, &err);
     if (!status && resuming)
         status = read_journal(journal_path, &done, &n_done, &err);
     if (!status && !resuming)
