@@ -14,7 +14,7 @@ passed=0 failed=0
 ok() { echo "ok   $*"; passed=$((passed + 1)); }
 bad() { echo "FAIL $*"; failed=$((failed + 1)); }
 
-args=(-i poly:k=2 -i genz-gaussian:d=2 -i occluders -i phong -i separable -n 64..8192 -m 24 -s 11 -t 2)
+args=(-i poly:k=2 -i genz-gaussian:d=2 -i occluders -i phong -i separable -n 64..16384 -m 48 -s 11 -t 2)
 start=$(date +%s%N)
 "$mcvar" sweep "${args[@]}" -o "$tmp/full" 2>/dev/null || bad "the uninterrupted sweep failed"
 full_ms=$((($(date +%s%N) - start) / 1000000))
@@ -26,8 +26,9 @@ for trial in $(seq 1 "$trials"); do
   dir="$tmp/run$trial"
   signal=KILL
   [ $((trial % 2)) = 0 ] && signal=INT
-  # a moment between 2% and 90% of the uninterrupted run's wall time
-  delay_ms=$((full_ms * (2 + RANDOM % 89) / 100))
+  # a moment between 2% and 60% of the uninterrupted run's wall time: its
+  # last part writes report.md and the charts, after sweep.csv
+  delay_ms=$((full_ms * (2 + RANDOM % 59) / 100))
   "$mcvar" sweep "${args[@]}" -o "$dir" 2>/dev/null &
   pid=$!
   sleep "$(printf '%d.%03d' $((delay_ms / 1000)) $((delay_ms % 1000)))"
