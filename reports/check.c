@@ -422,21 +422,11 @@ mc_status mc_bounds_read(const char *path, mc_bounds *out, mc_error *err)
 
 /* Writing ----------------------------------------------------------------- */
 
+/* A text field (mc_csv_write_field); NULL writes an empty field. */
 static void put_text(FILE *f, const char *s)
 {
-    if (!s)
-        return;
-    if (!strpbrk(s, ",\"\r\n")) {
-        fputs(s, f);
-        return;
-    }
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"')
-            fputc('"', f);
-        fputc(*s, f);
-    }
-    fputc('"', f);
+    if (s)
+        mc_csv_write_field(f, s);
 }
 
 static void put_real(FILE *f, double x)

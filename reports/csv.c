@@ -26,7 +26,7 @@ void mc_row_free(mc_row *row)
     row->integrand = row->estimator = NULL;
 }
 
-static void write_text(FILE *f, const char *s)
+void mc_csv_write_field(FILE *f, const char *s)
 {
     if (!strpbrk(s, ",\"\r\n")) {
         fputs(s, f);
@@ -53,9 +53,9 @@ static void write_real(FILE *f, double x)
 
 void mc_csv_write_row(FILE *f, const mc_row *r)
 {
-    write_text(f, r->integrand);
+    mc_csv_write_field(f, r->integrand);
     fputc(',', f);
-    write_text(f, r->estimator);
+    mc_csv_write_field(f, r->estimator);
     fprintf(f, ",%d,%llu,%llu,%llu", r->dim, (unsigned long long)r->n,
             (unsigned long long)r->replicates, (unsigned long long)r->seed);
     const double reals[] = {r->reference, r->mean, r->bias, r->bias_stderr, r->bias_t,

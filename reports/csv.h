@@ -14,6 +14,9 @@
 /* The header line, without the newline. */
 extern const char mc_csv_header[];
 
+/* Write one text field, quoted (quotes doubled) when it holds a comma, a
+ * quote or a line break (RFC 4180). */
+void mc_csv_write_field(FILE *f, const char *s);
 /* Write one row (no newline handling beyond the row's own). */
 void mc_csv_write_row(FILE *f, const mc_row *row);
 /* Write header + rows to path via path.tmp-XXXXXX and rename. */

@@ -43,29 +43,7 @@
 #include "estimators/estimator.h"
 #include "integrands/pixel/pixel.h"
 #include "tests/check.h"
-
-/* Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n). */
-static void gauss_legendre(int n, double *x, double *w)
-{
-    for (int i = 0; i < n; i++) {
-        double z = cos(3.14159265358979323846 * (i + 0.75) / (n + 0.5)), dp = 0;
-        for (int it = 0; it < 100; it++) {
-            double p0 = 1, p1 = z;
-            for (int k = 2; k <= n; k++) {
-                double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n * (z * p1 - p0) / (z * z - 1);
-            double dz = p1 / dp;
-            z -= dz;
-            if (fabs(dz) < 1e-16)
-                break;
-        }
-        x[i] = z;
-        w[i] = 2 / ((1 - z * z) * dp * dp);
-    }
-}
+#include "tests/gauss_legendre.h"
 
 /* int over the parallelogram p0 + s e1 + t e2 of max(0, cos) cos_l / r^2 dA. */
 static double quad_irradiance(mc_vec3 x, mc_vec3 n, mc_vec3 p0, mc_vec3 e1, mc_vec3 e2, int order,

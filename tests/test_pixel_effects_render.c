@@ -61,32 +61,10 @@
 #include "estimators/estimator.h"
 #include "integrands/pixel/render.h"
 #include "tests/check.h"
+#include "tests/gauss_legendre.h"
 
 static const double pi = 3.14159265358979323846;
 static double level; /* the Sidak-corrected level of one test */
-
-/* Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n). */
-static void gauss_legendre(int n, double *x, double *w)
-{
-    for (int i = 0; i < n; i++) {
-        double z = cos(pi * (i + 0.75) / (n + 0.5)), dp = 0;
-        for (int it = 0; it < 100; it++) {
-            double p0 = 1, p1 = z;
-            for (int k = 2; k <= n; k++) {
-                double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n * (z * p1 - p0) / (z * z - 1);
-            double dz = p1 / dp;
-            z -= dz;
-            if (fabs(dz) < 1e-16)
-                break;
-        }
-        x[i] = z;
-        w[i] = 2 / ((1 - z * z) * dp * dp);
-    }
-}
 
 static bool add_scene(const char *name, const char *text)
 {
