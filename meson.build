@@ -35,7 +35,7 @@ subdir('core')
 subdir('integrands')
 subdir('estimators')
 subdir('reports')
-lib_sources += files('bench/driver.c', 'bench/cli.c')
+lib_sources += files('bench/harness/driver.c', 'bench/harness/image.c', 'bench/cli/cli.c')
 
 mcvar_lib = static_library('mcvar', lib_sources,
   include_directories: inc,

@@ -1,20 +1,5 @@
-mcvar_exe = executable('mcvar',
-  'main.c',
-  'cmd_sweep.c',
-  'cmd_list.c',
-  'cmd_warp.c',
-  'cmd_check.c',
-  'cmd_bounds.c',
-  'cmd_render.c',
-  'cmd_reference.c',
-  'cmd_info.c',
-  dependencies: mcvar_dep,
-  install: true)
-
-benchmark('uniform-overhead', executable('bench_uniform', 'bench_uniform.c', dependencies: mcvar_dep),
-  timeout: 300)
-benchmark('rng-choice', executable('bench_rng', 'bench_rng.c', dependencies: mcvar_dep))
-benchmark('disk-sampling', executable('bench_disk', 'bench_disk.c', dependencies: mcvar_dep))
-benchmark('shadow-rays', executable('bench_shadow_rays', 'bench_shadow_rays.c', 'cmd_render.c',
-  dependencies: mcvar_dep), timeout: 600)
-benchmark('effect-cost', find_program('effect_cost.sh'), args: [mcvar_exe], timeout: 300)
+# cli/: the mcvar command, one file per subcommand; harness/ (in the library,
+# see the top-level meson.build): the cell driver and the image loop;
+# perf/: the benchmarks.
+subdir('cli')
+subdir('perf')

@@ -22,7 +22,7 @@ test('report', executable('test_report', 'test_report.c', dependencies: mcvar_de
 test('variance-bounds', find_program('variance_bounds.sh'),
   args: [meson.project_source_root() / 'reports/bounds/quick.csv'], env: test_env, timeout: 300)
 test('brdf', executable('test_brdf', 'test_brdf.c', dependencies: mcvar_dep), timeout: 300)
-test('exr', executable('test_exr', 'test_exr.c', '../bench/cmd_render.c', dependencies: mcvar_dep),
+test('exr', executable('test_exr', 'test_exr.c', dependencies: mcvar_dep),
   env: test_env, timeout: 300)
 test('pixel', executable('test_pixel', 'test_pixel.c', dependencies: mcvar_dep), timeout: 300)
 test('pbrt_parser', executable('test_pbrt_parser', 'test_pbrt_parser.c', dependencies: mcvar_dep),
@@ -41,5 +41,5 @@ test('stability-pixel', executable('test_stability_pixel', 'test_stability_pixel
 test('pixel-effects', executable('test_pixel_effects', 'test_pixel_effects.c', dependencies: mcvar_dep),
   timeout: 300)
 test('pixel-effects-render', executable('test_pixel_effects_render', 'test_pixel_effects_render.c',
-  '../bench/cmd_render.c', dependencies: mcvar_dep), args: [meson.current_source_dir() / 'pbrt_real'],
+  dependencies: mcvar_dep), args: [meson.current_source_dir() / 'pbrt_real'],
   timeout: 300)

@@ -25,7 +25,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "bench/driver.h"
+#include "bench/harness/driver.h"
 #include "core/stats.h"
 #include "integrands/integrand.h"
 #include "reports/check.h"
@@ -50,7 +50,7 @@ static void write_text(const char *path, const char *text)
     fclose(f);
 }
 
-/* The driver as the check's runner (as bench/cmd_check.c passes it). */
+/* The driver as the check's runner (as bench/cli/cmd_check.c passes it). */
 static mc_status run_cell(const mc_bound *b, const char *estimator, uint64_t block, void *user,
                           mc_row *row, mc_error *err)
 {

@@ -28,7 +28,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bench/driver.h"
+#include "bench/harness/driver.h"
 #include "core/stats.h"
 #include "estimators/estimators.h"
 #include "estimators/mis.h"

@@ -26,7 +26,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "bench/render.h"
+#include "bench/harness/image.h"
 #include "core/rng.h"
 #include "reports/exr.h"
 #include "tests/check.h"
@@ -101,7 +101,7 @@ static void test_render_file(const char *dir)
     char scene[1024], out[1024], cmd[4096], exr[1100];
     snprintf(cmd, sizeof cmd, "'%s' render 2>&1 | grep -q 'unknown command'", mcvar);
     if (system(cmd) == 0) {
-        printf("skip: %s has no render command yet (bench/main.c dispatch)\n", mcvar);
+        printf("skip: %s has no render command yet (bench/cli/main.c dispatch)\n", mcvar);
         return;
     }
     snprintf(scene, sizeof scene, "%s/exrscene.pbrt", dir);

@@ -45,7 +45,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bench/driver.h"
+#include "bench/harness/driver.h"
 #include "estimators/estimator.h"
 #include "integrands/pixel/render.h"
 #include "tests/check.h"

@@ -55,8 +55,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bench/driver.h"
-#include "bench/render.h"
+#include "bench/harness/driver.h"
+#include "bench/harness/image.h"
 #include "core/stats.h"
 #include "estimators/estimator.h"
 #include "integrands/pixel/render.h"

@@ -25,7 +25,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "bench/driver.h"
+#include "bench/harness/driver.h"
 #include "core/stats.h"
 #include "estimators/estimator.h"
 #include "integrands/pixel/pixel.h"

@@ -29,7 +29,7 @@
 #define HAVE_MXCSR 0
 #endif
 
-#include "bench/driver.h"
+#include "bench/harness/driver.h"
 #include "core/rng.h"
 #include "core/stats.h"
 #include "core/vec.h"

@@ -26,7 +26,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bench/driver.h"
+#include "bench/harness/driver.h"
 #include "core/rng.h"
 #include "core/stats.h"
 #include "estimators/estimator.h"

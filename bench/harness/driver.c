@@ -5,7 +5,7 @@
  * canonical key, j), never by thread, and its estimate lands in slot j; the
  * slots are reduced in index order. So every column but the timing ones is the
  * same for any thread count and any schedule. */
-#include "bench/driver.h"
+#include "bench/harness/driver.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -1,5 +1,5 @@
 /* cli.c: parsing of numbers and n lists on the command line (cli.h). */
-#include "bench/cli.h"
+#include "bench/cli/cli.h"
 
 #include <errno.h>
 #include <stdlib.h>

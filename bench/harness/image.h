@@ -1,8 +1,8 @@
-/* render.h: the image loop shared by `mcvar render`, `mcvar reference` and the
- * shadow-ray benchmark (bench/cmd_render.c). Every pixel and channel (R, G, B)
- * is one cell run by the driver; see cmd_render.c for the outputs. */
-#ifndef MC_RENDER_H
-#define MC_RENDER_H
+/* image.h: the image loop shared by `mcvar render`, `mcvar reference` and the
+ * ray benchmarks (bench/harness/image.c). Every pixel and channel (R, G, B)
+ * is one cell run by the driver; bench/cli/cmd_render.c writes the outputs. */
+#ifndef MC_IMAGE_H
+#define MC_IMAGE_H
 
 #include <stdbool.h>
 #include <stdint.h>
@@ -37,6 +37,14 @@ typedef struct mc_render_result {
     double wall_seconds;
 } mc_render_result;
 
+/* render.csv's columns beyond sweep.csv's. Per pixel and channel,
+ *   mse_p = var_p (1 - 1/M) + (mean_p - ref_p)^2 - se_ref_p^2,
+ * an unbiased estimate of bias^2 + variance of one estimate;
+ *   rel_mse_p = mse_p / (ref_p^2 + 0.01)
+ * (the relative MSE of Rousselle, Knaus and Zwicker, "Adaptive Sampling and
+ * Reconstruction using Greedy Error Minimization", 2011, whose 0.01 keeps
+ * black pixels from dominating). Without a reference, mse is the variance
+ * alone. rays_per_second counts every ray over the sampling CPU time. */
 typedef struct mc_render_extra {
     double mse, rel_mse, rays_per_second;
 } mc_render_extra;
@@ -47,11 +55,5 @@ void mc_render_result_free(mc_render_result *r);
 /* The image's render.csv row and extra columns (caller frees row with mc_row_free). */
 void mc_render_summary(const mc_render_options *opt, const mc_render_result *r, mc_row *row,
                        mc_render_extra *extra);
-/* Parse SCENE -e --spp -m -s -t -o and the extra flags of a command (a
- * NULL-terminated list; their values land in extra_values). Prints what is
- * wrong and returns MC_EUSAGE. */
-int mc_render_parse_common(const char *cmd, int argc, char **argv, mc_render_options *opt,
-                           const char **out, const char *const *extra_flags,
-                           const char **extra_values);
 
 #endif

@@ -8,7 +8,7 @@
  * and writes the same sweep.csv an uninterrupted run writes (timing columns
  * aside: cells are independent and seeded by their canonical key). On success
  * the journal and args are removed. */
-#include "bench/commands.h"
+#include "bench/cli/commands.h"
 
 #include <errno.h>
 #include <math.h>
@@ -24,8 +24,8 @@
 #include <omp.h>
 #endif
 
-#include "bench/driver.h"
-#include "bench/cli.h"
+#include "bench/harness/driver.h"
+#include "bench/cli/cli.h"
 #include "estimators/estimators.h"
 #include "reports/csv.h"
 #include "reports/report_md.h"

@@ -14,7 +14,7 @@
  *
  * Output: FILE.exr (default NAME.ref.exr) with FLOAT channels R, G, B and
  * stderr.R, stderr.G, stderr.B, through a temporary file and a rename. */
-#include "bench/commands.h"
+#include "bench/cli/commands.h"
 
 #include <math.h>
 #include <stdbool.h>
@@ -23,7 +23,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "bench/render.h"
+#include "bench/harness/image.h"
 #include "integrands/pixel/pixel.h"
 #include "reports/exr.h"
 

@@ -27,7 +27,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "bench/render.h"
+#include "bench/harness/image.h"
 #include "core/rng.h"
 #include "integrands/pixel/pixel.h"
 

@@ -9,7 +9,7 @@
  * sample (x,y,z,pdf or x,y,pdf); --image writes the histogram, the integrated
  * pdf and their standardized difference side by side. Outputs go through a
  * temporary file and a rename. */
-#include "bench/commands.h"
+#include "bench/cli/commands.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -17,7 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bench/cli.h"
+#include "bench/cli/cli.h"
 #include "core/rng.h"
 #include "core/warp_table.h"
 #include "reports/csv.h"

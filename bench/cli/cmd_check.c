@@ -9,7 +9,7 @@
  * block instead of the bounds' own seeds (the re-run uses K + 1), for studies
  * of the false-alarm rate. Exit 0 when every bound holds, 1 when any fails, 2
  * for a usage or input error, 3 for a runtime failure. */
-#include "bench/commands.h"
+#include "bench/cli/commands.h"
 
 #include <stdarg.h>
 #include <stdlib.h>
@@ -19,8 +19,8 @@
 #include <omp.h>
 #endif
 
-#include "bench/cli.h"
-#include "bench/driver.h"
+#include "bench/cli/cli.h"
+#include "bench/harness/driver.h"
 #include "core/spec.h"
 #include "estimators/estimator.h"
 #include "integrands/integrand.h"

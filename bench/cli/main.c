@@ -2,7 +2,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "bench/commands.h"
+#include "bench/cli/commands.h"
 
 typedef struct command {
     const char *name;

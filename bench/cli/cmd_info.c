@@ -3,12 +3,12 @@
  * pixelsamples, or N samples per pixel: antialiasing only when it is above
  * 1), then geometry counts and whether a motion-blur BVH is built
  * (integrands/pixel/pixel.h, mc_pixel_print_info). */
-#include "bench/commands.h"
+#include "bench/cli/commands.h"
 
 #include <stdio.h>
 #include <string.h>
 
-#include "bench/cli.h"
+#include "bench/cli/cli.h"
 #include "integrands/pixel/pixel.h"
 
 static const char info_usage[] = "usage: mcvar info SCENE [--spp N]";

@@ -12,7 +12,7 @@
 #include <gsl/gsl_monte_plain.h>
 #include <gsl/gsl_rng.h>
 
-#include "bench/driver.h"
+#include "bench/harness/driver.h"
 #include "core/rng.h"
 
 static double now(void)

@@ -1,6 +1,6 @@
 /* cmd_list.c: `mcvar list [estimators|integrands|scenes|warps]`: what exists,
  * its parameters, and which estimator applies to which integrand (and why not). */
-#include "bench/commands.h"
+#include "bench/cli/commands.h"
 
 #include <stdlib.h>
 #include <string.h>

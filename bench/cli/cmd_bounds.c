@@ -11,14 +11,14 @@
  * The headroom must cover the baseline's own error: reports/check.c derives
  * X >= 1 + 3 sqrt(2 / (M_b - 1) + kurtosis / M_b); rows for which X is smaller
  * are counted in a warning. */
-#include "bench/commands.h"
+#include "bench/cli/commands.h"
 
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "bench/cli.h"
+#include "bench/cli/cli.h"
 #include "core/spec.h"
 #include "reports/check.h"
 #include "reports/csv.h"

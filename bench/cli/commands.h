@@ -1,0 +1,32 @@
+/* commands.h: the subcommands of `mcvar`, one file each (bench/cli/cmd_*.c).
+ * Each takes the arguments after its name (argv[0] is the subcommand) and
+ * returns the process exit code: 0 ok, 1 a check failed, 2 usage or input
+ * error, 3 I/O or runtime failure. */
+#ifndef MC_COMMANDS_H
+#define MC_COMMANDS_H
+
+#include <stdio.h>
+
+#include "bench/harness/image.h"
+
+int mc_cmd_sweep(int argc, char **argv);
+int mc_cmd_list(int argc, char **argv);
+int mc_cmd_warp(int argc, char **argv);
+int mc_cmd_check(int argc, char **argv);
+int mc_cmd_bounds(int argc, char **argv);
+int mc_cmd_render(int argc, char **argv);
+int mc_cmd_reference(int argc, char **argv);
+int mc_cmd_info(int argc, char **argv);
+
+/* `mcvar list warps`: every warp with its parameters (bench/cli/cmd_warp.c). */
+void mc_list_warps(FILE *out);
+
+/* `render` and `reference` (bench/cli/cmd_render.c): parse SCENE -e --spp
+ * -m -s -t -o and the extra flags of a command (a NULL-terminated list; their
+ * values land in extra_values). Prints what is
+ * wrong and returns MC_EUSAGE. */
+int mc_render_parse_common(const char *cmd, int argc, char **argv, mc_render_options *opt,
+                           const char **out, const char *const *extra_flags,
+                           const char **extra_values);
+
+#endif

@@ -1,0 +1,12 @@
+mcvar_exe = executable('mcvar',
+  'main.c',
+  'cmd_sweep.c',
+  'cmd_list.c',
+  'cmd_warp.c',
+  'cmd_check.c',
+  'cmd_bounds.c',
+  'cmd_render.c',
+  'cmd_reference.c',
+  'cmd_info.c',
+  dependencies: mcvar_dep,
+  install: true)
