@@ -28,14 +28,29 @@ uint64_t mc_hash_string(const char *s, uint64_t h)
     return mc_splitmix64(&h);
 }
 
-void mc_rng_for_replicate(mc_rng *r, uint64_t base_seed, const char *cell, uint64_t replicate,
-                          uint64_t stream)
+uint64_t mc_rng_cell_hash(uint64_t base_seed, const char *cell)
 {
     uint64_t key = base_seed;
     uint64_t h = mc_splitmix64(&key);
-    h = mc_hash_string(cell, h);
+    return mc_hash_string(cell, h);
+}
+
+void mc_rng_for_cell(mc_rng *r, uint64_t cell_hash, uint64_t item, uint64_t replicate,
+                     uint64_t stream)
+{
+    uint64_t h = cell_hash;
+    if (item) {
+        h ^= item * 0x9fb21c651e98df25ull;
+        h = mc_splitmix64(&h);
+    }
     h ^= replicate * 0xd1b54a32d192ed03ull;
     h = mc_splitmix64(&h);
     h ^= stream * 0x8cb92ba72f3d8dd7ull;
     mc_rng_seed(r, mc_splitmix64(&h));
+}
+
+void mc_rng_for_replicate(mc_rng *r, uint64_t base_seed, const char *cell, uint64_t replicate,
+                          uint64_t stream)
+{
+    mc_rng_for_cell(r, mc_rng_cell_hash(base_seed, cell), 0, replicate, stream);
 }

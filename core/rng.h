@@ -64,8 +64,17 @@ uint64_t mc_hash_string(const char *s, uint64_t h);
 enum { MC_STREAM_SAMPLES = 0, MC_STREAM_ROULETTE = 1, MC_STREAM_PILOT = 2 };
 
 /* The generator of replicate `replicate`, stream `stream`, of the cell whose
- * canonical key is `cell` (integrand spec, estimator spec and n). */
+ * canonical key is `cell` (integrand spec, estimator spec and n):
+ * mc_rng_for_cell(r, mc_rng_cell_hash(base_seed, cell), 0, replicate, stream). */
 void mc_rng_for_replicate(mc_rng *r, uint64_t base_seed, const char *cell, uint64_t replicate,
                           uint64_t stream);
+
+/* The same in two steps, so that a cell's key is hashed once and not per
+ * replicate: the hash of (base seed, key), then the generator of one
+ * replicate of one item of it (the pixel of an image; item 0 mixes nothing
+ * in, so one-item cells draw what mc_rng_for_replicate gives). */
+uint64_t mc_rng_cell_hash(uint64_t base_seed, const char *cell);
+void mc_rng_for_cell(mc_rng *r, uint64_t cell_hash, uint64_t item, uint64_t replicate,
+                     uint64_t stream);
 
 #endif

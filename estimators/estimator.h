@@ -12,6 +12,7 @@
 #ifndef MC_ESTIMATOR_H
 #define MC_ESTIMATOR_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "core/error.h"
@@ -27,7 +28,7 @@ typedef struct mc_scratch {
     double *x;    /* MC_BATCH * dim_x */
     double *pdf;  /* MC_BATCH */
     double *pdf2; /* MC_BATCH */
-    double *f;    /* MC_BATCH */
+    double *f;    /* MC_BATCH * n_values */
     void *ctx;    /* MC_MAX_CTX bytes, aligned for any type */
 } mc_scratch;
 
@@ -40,6 +41,12 @@ typedef struct mc_run {
     mc_rng rng_aux;   /* decisions that must not shift the sample stream (roulette) */
     mc_counters counters;
     mc_scratch *scratch;
+    uint64_t item;    /* the item of the integrand this replicate estimates */
+    /* With d_outer == 0 the outer stage is the same for every sample of an
+     * estimate: it runs once (mc_run_outer) and its result is kept here, its
+     * context in scratch->ctx. mc_run_estimate clears it. */
+    bool outer_cached;
+    mc_outer_result outer_result;
 } mc_run;
 
 typedef struct mc_estimator mc_estimator;
@@ -61,8 +68,10 @@ typedef struct mc_estimator_type {
      * message in why when the spec names something ig does not have. */
     mc_status (*bind)(const mc_estimator *est, const mc_integrand *ig, mc_plan **plan,
                       char *why, size_t why_size);
-    /* One estimate from n inner evaluations (n >= 1). */
-    double (*estimate)(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run);
+    /* One estimate from n inner evaluations (n >= 1): out[ig->n_values], every
+     * component from the same samples. Called through mc_run_estimate. */
+    void (*estimate)(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run,
+                     double *out);
     void (*destroy)(mc_estimator *est); /* frees est->params; may be NULL */
 } mc_estimator_type;
 
@@ -87,5 +96,26 @@ mc_status mc_estimator_bind(const mc_estimator *est, const mc_integrand *ig, mc_
 void mc_estimator_free_plan(mc_plan *plan);
 /* Allocate a zeroed plan of size bytes whose canonical spec is canonical. */
 mc_plan *mc_plan_alloc(size_t size, const char *canonical);
+
+/* One estimate of item run->item: out[ig->n_values]. */
+static inline void mc_run_estimate(const mc_estimator *est, const mc_plan *plan,
+                                   const mc_integrand *ig, size_t n, mc_run *run, double *out)
+{
+    run->outer_cached = false;
+    est->type->estimate(plan, ig, n, run, out);
+}
+
+/* The outer stage at primary numbers u into run->scratch->ctx: once per
+ * estimate when it takes no numbers (then deterministic), else every call. */
+static inline mc_outer_result mc_run_outer(const mc_integrand *ig, mc_run *run, const double *u)
+{
+    if (ig->d_outer > 0)
+        return ig->outer(ig, run->item, u, run->scratch->ctx, &run->counters);
+    if (!run->outer_cached) {
+        run->outer_result = ig->outer(ig, run->item, u, run->scratch->ctx, &run->counters);
+        run->outer_cached = true;
+    }
+    return run->outer_result;
+}
 
 #endif

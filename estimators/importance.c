@@ -42,11 +42,11 @@ static mc_status importance_bind(const mc_estimator *est, const mc_integrand *ig
     return MC_OK;
 }
 
-static double importance_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
-                                  mc_run *run)
+static void importance_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
+                                mc_run *run, double *out)
 {
     const importance_plan *pl = (const importance_plan *)plan;
-    return mc_estimate_independent(ig, pl->technique, n, run);
+    mc_estimate_independent(ig, pl->technique, n, run, out);
 }
 
 const mc_estimator_type mc_estimator_importance = {

@@ -244,45 +244,55 @@ static mc_status mis_bind(const mc_estimator *est, const mc_integrand *ig, mc_pl
     return MC_OK;
 }
 
-/* Sum over count samples of technique slot i of w_i f / p_i, the samples' x,
- * pdf and f already in the scratch buffers; ctx is NULL or the context. */
-static double weighted_sum(const mis_plan *pl, const mc_integrand *ig, const void *ctx, int i,
-                           const size_t *n_i, size_t count, double (*pdfs)[MC_BATCH],
-                           mc_run *run)
+/* Add to sums[k] the sum over count samples of technique slot i of
+ * w_i f / p_i, the samples' x, pdf and f already in the scratch buffers; ctx
+ * is NULL or the context. */
+static void weighted_sum(const mis_plan *pl, const mc_integrand *ig, const void *ctx, int i,
+                         const size_t *n_i, size_t count, double (*pdfs)[MC_BATCH], mc_run *run,
+                         double *sums)
 {
     mc_scratch *s = run->scratch;
+    size_t nv = (size_t)ig->n_values;
     for (int k = 0; k < pl->count; k++)
         if (k != i)
             ig->techniques[pl->technique[k]].pdf(ig, ctx, s->x, count, pdfs[k], &run->counters);
-    double sum = 0.0;
     for (size_t j = 0; j < count; j++) {
         double p_i = s->pdf[j];
-        if (!(p_i > 0) || s->f[j] == 0.0)
+        const double *f = s->f + j * nv;
+        bool zero = true;
+        for (size_t v = 0; v < nv; v++)
+            zero = zero && f[v] == 0.0;
+        if (!(p_i > 0) || zero)
             continue; /* no 0/0: a sample the technique could not make is 0 */
         double q[MC_MAX_TECHNIQUES];
         for (int k = 0; k < pl->count; k++)
             q[k] = (double)n_i[k] * (k == i ? p_i : pdfs[k][j]);
-        double value = mc_mis_weight(pl->heuristic, q, pl->count, i, pl->beta, pl->alpha) *
-                       s->f[j] / p_i;
-        run->counters.nonfinite += !isfinite(value);
-        sum += value;
+        double w = mc_mis_weight(pl->heuristic, q, pl->count, i, pl->beta, pl->alpha);
+        bool bad = false;
+        for (size_t v = 0; v < nv; v++) {
+            double value = w * f[v] / p_i;
+            bad = bad || !isfinite(value);
+            sums[v] += value;
+        }
+        run->counters.nonfinite += bad;
     }
-    return sum;
 }
 
-static double mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run)
+static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run,
+                         double *out)
 {
     const mis_plan *pl = (const mis_plan *)plan;
     mc_scratch *s = run->scratch;
     mc_counters *c = &run->counters;
+    size_t nv = (size_t)ig->n_values;
     size_t n_i[MC_MAX_TECHNIQUES];
     double pdfs[MC_MAX_TECHNIQUES][MC_BATCH];
     mc_mis_allocate(n, pl->fraction, pl->count, n_i);
 
-    double estimate = 0.0, term_sum = 0.0;
+    double estimate[MC_MAX_VALUES] = {0}, term_sum[MC_MAX_VALUES] = {0};
     for (int i = 0; i < pl->count; i++) {
         const mc_technique *tech = &ig->techniques[pl->technique[i]];
-        double sum = 0.0;
+        double sum[MC_MAX_VALUES] = {0};
         if (!ig->outer) {
             for (size_t start = 0; start < n_i[i]; start += MC_BATCH) {
                 size_t count = n_i[i] - start < MC_BATCH ? n_i[i] - start : MC_BATCH;
@@ -291,7 +301,7 @@ static double mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n
                 c->dims += count * (uint64_t)tech->dim_u;
                 tech->sample(ig, NULL, s->u, count, s->x, s->pdf, c);
                 ig->eval(ig, NULL, s->x, count, s->f, c);
-                sum += weighted_sum(pl, ig, NULL, i, n_i, count, pdfs, run);
+                weighted_sum(pl, ig, NULL, i, n_i, count, pdfs, run, sum);
             }
         } else {
             double u[MC_MAX_DIM_OUTER + MC_MAX_DIM_U];
@@ -301,19 +311,22 @@ static double mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n
                 c->evals++;
                 c->outer++;
                 c->dims += dims;
-                mc_outer_result r = ig->outer(ig, u, s->ctx, c);
-                term_sum += r.term;
+                mc_outer_result r = mc_run_outer(ig, run, u);
+                for (size_t v = 0; v < nv; v++)
+                    term_sum[v] += r.term[v];
                 if (r.inner_zero)
                     continue;
                 tech->sample(ig, s->ctx, u + ig->d_outer, 1, s->x, s->pdf, c);
                 ig->eval(ig, s->ctx, s->x, 1, s->f, c);
-                sum += weighted_sum(pl, ig, s->ctx, i, n_i, 1, pdfs, run);
+                weighted_sum(pl, ig, s->ctx, i, n_i, 1, pdfs, run, sum);
             }
         }
         if (n_i[i] > 0)
-            estimate += sum / (double)n_i[i];
+            for (size_t v = 0; v < nv; v++)
+                estimate[v] += sum[v] / (double)n_i[i];
     }
-    return estimate + term_sum / (double)n;
+    for (size_t v = 0; v < nv; v++)
+        out[v] = estimate[v] + term_sum[v] / (double)n;
 }
 
 const mc_estimator_type mc_estimator_mis = {

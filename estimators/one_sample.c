@@ -1,5 +1,6 @@
 /* one_sample.c: the batched one-sample estimator F = term + f(x)/p(x)
- * (lecture: "Review: Basic MC Estimator" and "Importance Sampling"). */
+ * (lecture: "Review: Basic MC Estimator" and "Importance Sampling"), every
+ * component of a vector-valued f from the same samples. */
 #include "one_sample.h"
 
 #include <math.h>
@@ -14,6 +15,7 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
     mc_scratch *s = run->scratch;
     mc_counters *c = &run->counters;
     double *values = s->f;
+    size_t k = (size_t)ig->n_values;
     c->evals += count;
     c->dims += count * (uint64_t)mc_one_sample_dims(ig, t);
 
@@ -22,14 +24,15 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
             /* x = u, p = 1 / measure: skip the copy. */
             ig->eval(ig, NULL, u, count, values, c);
             if (ig->measure != 1.0)
-                for (size_t i = 0; i < count; i++)
+                for (size_t i = 0; i < count * k; i++)
                     values[i] *= ig->measure;
             return values;
         }
         tech->sample(ig, NULL, u, count, s->x, s->pdf, c);
         ig->eval(ig, NULL, s->x, count, values, c);
         for (size_t i = 0; i < count; i++)
-            values[i] = s->pdf[i] > 0 ? values[i] / s->pdf[i] : 0.0;
+            for (size_t j = 0; j < k; j++)
+                values[i * k + j] = s->pdf[i] > 0 ? values[i * k + j] / s->pdf[i] : 0.0;
         return values;
     }
 
@@ -37,27 +40,28 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
     c->outer += count;
     for (size_t i = 0; i < count; i++) {
         const double *row = u + i * stride;
-        mc_outer_result r = ig->outer(ig, row, s->ctx, c);
-        double value = r.term;
+        mc_outer_result r = mc_run_outer(ig, run, row);
+        double *value = values + i * k;
+        for (size_t j = 0; j < k; j++)
+            value[j] = r.term[j];
         if (!r.inner_zero) {
-            double f, pdf;
+            double f[MC_MAX_VALUES], pdf;
             tech->sample(ig, s->ctx, row + ig->d_outer, 1, s->x, &pdf, c);
-            ig->eval(ig, s->ctx, s->x, 1, &f, c);
+            ig->eval(ig, s->ctx, s->x, 1, f, c);
             if (pdf > 0)
-                value += f / pdf;
+                for (size_t j = 0; j < k; j++)
+                    value[j] += f[j] / pdf;
         }
-        values[i] = value;
     }
     return values;
 }
 
-double mc_sum_values(const double *values, size_t count, mc_counters *counters)
+/* Four partial sums: the additions overlap instead of waiting on each other
+ * (a single chain costs one add latency per sample), and the error grows
+ * more slowly than with one running sum. */
+static double sum_scalar(const double *values, size_t count)
 {
-    /* Four partial sums: the additions overlap instead of waiting on each
-     * other (a single chain costs one add latency per sample), and the error
-     * grows more slowly than with one running sum. */
     double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-    uint64_t nonfinite = 0;
     size_t i = 0;
     for (; i + 4 <= count; i += 4) {
         s0 += values[i];
@@ -67,14 +71,37 @@ double mc_sum_values(const double *values, size_t count, mc_counters *counters)
     }
     for (; i < count; i++)
         s0 += values[i];
-    double sum = (s0 + s1) + (s2 + s3);
-    /* A NaN or an infinity among the values makes the sum non-finite, so the
+    return (s0 + s1) + (s2 + s3);
+}
+
+void mc_sum_values(const double *values, size_t count, int k, double *sums,
+                   mc_counters *counters)
+{
+    bool finite = true;
+    if (k == 1) {
+        double sum = sum_scalar(values, count);
+        sums[0] += sum;
+        finite = isfinite(sum);
+    } else {
+        double batch[MC_MAX_VALUES] = {0};
+        for (size_t i = 0; i < count; i++)
+            for (int j = 0; j < k; j++)
+                batch[j] += values[i * (size_t)k + (size_t)j];
+        for (int j = 0; j < k; j++) {
+            sums[j] += batch[j];
+            finite = finite && isfinite(batch[j]);
+        }
+    }
+    /* A NaN or an infinity among the values makes a sum non-finite, so the
      * values need a second look only then (a finite sum can also overflow). */
-    if (!isfinite(sum))
-        for (i = 0; i < count; i++)
-            nonfinite += !isfinite(values[i]);
-    counters->nonfinite += nonfinite;
-    return sum;
+    if (finite)
+        return;
+    for (size_t i = 0; i < count; i++) {
+        bool bad = false;
+        for (int j = 0; j < k; j++)
+            bad = bad || !isfinite(values[i * (size_t)k + (size_t)j]);
+        counters->nonfinite += bad;
+    }
 }
 
 int mc_resolve_technique(const mc_integrand *ig, const char *name, char *why, size_t why_size)
@@ -93,17 +120,18 @@ int mc_resolve_technique(const mc_integrand *ig, const char *name, char *why, si
     return t;
 }
 
-double mc_estimate_independent(const mc_integrand *ig, int t, size_t n, mc_run *run)
+void mc_estimate_independent(const mc_integrand *ig, int t, size_t n, mc_run *run, double *out)
 {
     size_t dims = (size_t)mc_one_sample_dims(ig, t);
-    double sum = 0.0;
+    double sums[MC_MAX_VALUES] = {0};
     for (size_t start = 0; start < n; start += MC_BATCH) {
         size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
         mc_rng_fill(&run->rng, run->scratch->u, count * dims);
         const double *values = mc_one_sample_batch(ig, t, run->scratch->u, count, run);
-        sum += mc_sum_values(values, count, &run->counters);
+        mc_sum_values(values, count, ig->n_values, sums, &run->counters);
     }
-    return sum / (double)n;
+    for (int j = 0; j < ig->n_values; j++)
+        out[j] = sums[j] / (double)n;
 }
 
 mc_status mc_technique_key_create(const mc_spec *spec, mc_estimator *est, const char *name,

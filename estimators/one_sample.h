@@ -8,13 +8,17 @@
 /* Values term + f/p of count one-sample estimates with technique t at the
  * primary points u: rows of (d_outer + dim_u) numbers, outer numbers first. A
  * sample whose pdf is 0 contributes term alone (the technique could not make
- * it). Returns run->scratch->f, which holds the count values. */
+ * it). Returns run->scratch->f, which holds the count * n_values values,
+ * sample i's components at i * n_values. */
 const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u, size_t count,
                                   mc_run *run);
 
-/* Sum of count values; NaN/Inf values are counted in counters->nonfinite and
- * kept in the sum, so that they show in the estimate instead of vanishing. */
-double mc_sum_values(const double *values, size_t count, mc_counters *counters);
+/* Add the sums of count samples' values (k components each, interleaved) to
+ * sums[k]; samples with a NaN/Inf component are counted in
+ * counters->nonfinite and kept in the sum, so that they show in the estimate
+ * instead of vanishing. */
+void mc_sum_values(const double *values, size_t count, int k, double *sums,
+                   mc_counters *counters);
 
 /* Primary numbers one sample of technique t consumes: d_outer + dim_u. */
 static inline int mc_one_sample_dims(const mc_integrand *ig, int t)
@@ -26,10 +30,8 @@ static inline int mc_one_sample_dims(const mc_integrand *ig, int t)
  * preferred technique. Returns the index, or -1 with a message in why. */
 int mc_resolve_technique(const mc_integrand *ig, const char *name, char *why, size_t why_size);
 
-
-
-/* (1/n) sum of n independent one-sample estimates with technique t. */
-double mc_estimate_independent(const mc_integrand *ig, int t, size_t n, mc_run *run);
+/* out[k] = (1/n) sum of n independent one-sample estimates with technique t. */
+void mc_estimate_independent(const mc_integrand *ig, int t, size_t n, mc_run *run, double *out);
 
 /* For estimators whose one key is `technique`: est->params becomes the name
  * (a string, or NULL when absent) and est->canonical `name[:technique=T]`. */

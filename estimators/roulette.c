@@ -2,7 +2,9 @@
  * Efficiency: Russian Roulette"; Arvo and Kirk 1990). For f = c v with v in
  * [0, 1] costly (a shadow ray): evaluate the cheap weight w = c/p, continue with
  * probability q = min(1, |w| / threshold), and if continued, evaluate v and
- * weight by 1/q:  E[F] = q (c v / p) / q + (1 - q) 0 = E[f/p].
+ * weight by 1/q:  E[F] = q (c v / p) / q + (1 - q) 0 = E[f/p]. For a
+ * vector-valued c, w is its decision scalar (luminance for pixels), and one
+ * decision serves every component.
  *
  * threshold = tau * mean |c/p| over a 32-sample pilot drawn, like every roulette
  * decision, from the replicate's auxiliary stream (run->rng_aux), so tau is
@@ -91,8 +93,9 @@ static mc_status roulette_bind(const mc_estimator *est, const mc_integrand *ig, 
 }
 
 /* One sample at primary numbers u: fixes the context, samples x and returns the
- * cheap weight c/p (0 when p is 0 or the inner integral is 0); *term gets the
- * outer term, *x_out and *c_out the point and c for the visibility stage. */
+ * cheap weight, the decision scalar of c/p (0 when p is 0 or the inner
+ * integral is 0); term[] gets the outer term, x_out and c_out[] the point and
+ * c for the visibility stage. */
 static double cheap_weight(const mc_integrand *ig, int t, const double *u, mc_run *run,
                            double *term, double *x_out, double *c_out, double *pdf_out)
 {
@@ -100,15 +103,16 @@ static double cheap_weight(const mc_integrand *ig, int t, const double *u, mc_ru
     mc_scratch *s = run->scratch;
     mc_counters *c = &run->counters;
     const double *u_inner = u;
-    *term = 0.0;
+    for (int v = 0; v < ig->n_values; v++)
+        term[v] = 0.0;
     void *ctx = NULL;
     if (ig->outer) {
         c->outer++;
         ctx = s->ctx;
-        mc_outer_result r = ig->outer(ig, u, ctx, c);
-        *term = r.term;
+        mc_outer_result r = mc_run_outer(ig, run, u);
+        for (int v = 0; v < ig->n_values; v++)
+            term[v] = r.term[v];
         if (r.inner_zero) {
-            *c_out = 0.0;
             *pdf_out = 0.0;
             return 0.0;
         }
@@ -120,60 +124,70 @@ static double cheap_weight(const mc_integrand *ig, int t, const double *u, mc_ru
     } else {
         tech->sample(ig, ctx, u_inner, 1, x_out, pdf_out, c);
     }
+    if (!(*pdf_out > 0))
+        return 0.0;
     ig->eval_cheap(ig, ctx, x_out, 1, c_out, c);
-    return *pdf_out > 0 ? *c_out / *pdf_out : 0.0;
+    double decision = 0.0;
+    for (int v = 0; v < ig->n_values; v++)
+        decision += ig->decision_weights[v] * c_out[v];
+    return decision / *pdf_out;
 }
 
-static double roulette_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
-                                mc_run *run)
+static void roulette_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
+                              mc_run *run, double *out)
 {
     const roulette_plan *pl = (const roulette_plan *)plan;
     const mc_technique *tech = &ig->techniques[pl->technique];
     mc_scratch *s = run->scratch;
     mc_counters *c = &run->counters;
     size_t dims = (size_t)mc_one_sample_dims(ig, pl->technique);
+    size_t nv = (size_t)ig->n_values;
     double *x = s->x;
     double u[MC_MAX_DIM_U + MC_MAX_DIM_OUTER];
+    double term[MC_MAX_VALUES], cv[MC_MAX_VALUES], pdf;
 
     double threshold = 0.0; /* 0: never terminate */
     if (pl->tau > 0) {
         double pilot = 0.0;
         for (int i = 0; i < PILOT_SAMPLES; i++) {
-            double term, cv, pdf;
             mc_rng_fill(&run->rng_aux, u, dims);
-            pilot += fabs(cheap_weight(ig, pl->technique, u, run, &term, x, &cv, &pdf));
+            pilot += fabs(cheap_weight(ig, pl->technique, u, run, term, x, cv, &pdf));
         }
         threshold = pl->tau * pilot / PILOT_SAMPLES;
     }
 
     /* Values go through mc_sum_values in batches of MC_BATCH, the order of the
      * plain estimator (one_sample.c). */
-    double sum = 0.0;
+    double sums[MC_MAX_VALUES] = {0};
     for (size_t start = 0; start < n; start += MC_BATCH) {
         size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
         for (size_t i = 0; i < count; i++) {
-            double term, cv, pdf;
             mc_rng_fill(&run->rng, u, dims);
             c->evals++;
             c->dims += dims;
-            double w = cheap_weight(ig, pl->technique, u, run, &term, x, &cv, &pdf);
-            double value = term;
-            if (w != 0.0) {
-                double q = threshold > 0 ? fmin(1.0, fabs(w) / threshold) : 1.0;
-                if (q >= 1.0 || mc_rng_double(&run->rng_aux) < q) {
-                    c->visibility++;
-                    double f = cv * ig->eval_visibility(ig, ig->outer ? s->ctx : NULL, x, c);
+            double w = cheap_weight(ig, pl->technique, u, run, term, x, cv, &pdf);
+            double *value = s->f + i * nv;
+            for (size_t v = 0; v < nv; v++)
+                value[v] = term[v];
+            if (w == 0.0)
+                continue;
+            double q = threshold > 0 ? fmin(1.0, fabs(w) / threshold) : 1.0;
+            if (q >= 1.0 || mc_rng_double(&run->rng_aux) < q) {
+                c->visibility++;
+                double vis = ig->eval_visibility(ig, ig->outer ? s->ctx : NULL, x, c);
+                for (size_t v = 0; v < nv; v++) {
+                    double f = cv[v] * vis;
                     /* The same arithmetic as the plain estimator (one_sample.c), so
                      * that q = 1 reproduces it exactly. */
                     double fp = tech->identity && !ig->outer ? f * ig->measure : f / pdf;
-                    value += q < 1.0 ? fp / q : fp;
+                    value[v] += q < 1.0 ? fp / q : fp;
                 }
             }
-            s->f[i] = value;
         }
-        sum += mc_sum_values(s->f, count, c);
+        mc_sum_values(s->f, count, ig->n_values, sums, c);
     }
-    return sum / (double)n;
+    for (size_t v = 0; v < nv; v++)
+        out[v] = sums[v] / (double)n;
 }
 
 const mc_estimator_type mc_estimator_roulette = {

@@ -81,23 +81,26 @@ static mc_status splitting_bind(const mc_estimator *est, const mc_integrand *ig,
     return MC_OK;
 }
 
-static double splitting_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
-                                 mc_run *run)
+static void splitting_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
+                               mc_run *run, double *out)
 {
     const splitting_plan *pl = (const splitting_plan *)plan;
     const mc_technique *tech = &ig->techniques[pl->technique];
     mc_scratch *s = run->scratch;
     mc_counters *c = &run->counters;
+    int nv = ig->n_values;
     size_t n_outer = (n + pl->k - 1) / pl->k;
     double u_outer[MC_MAX_DIM_OUTER];
-    double sum = 0.0;
+    double sums[MC_MAX_VALUES] = {0};
     for (size_t j = 0; j < n_outer; j++) {
         size_t k = j + 1 < n_outer ? pl->k : n - j * pl->k;
         mc_rng_fill(&run->rng, u_outer, (size_t)ig->d_outer);
         c->outer++;
         c->dims += (uint64_t)ig->d_outer;
-        mc_outer_result r = ig->outer(ig, u_outer, s->ctx, c);
-        double value = r.term;
+        mc_outer_result r = mc_run_outer(ig, run, u_outer);
+        double value[MC_MAX_VALUES];
+        for (int v = 0; v < nv; v++)
+            value[v] = r.term[v];
         if (!r.inner_zero) {
             mc_rng_fill(&run->rng, s->u, k * (size_t)tech->dim_u);
             c->dims += k * (uint64_t)tech->dim_u;
@@ -105,12 +108,19 @@ static double splitting_estimate(const mc_plan *plan, const mc_integrand *ig, si
             tech->sample(ig, s->ctx, s->u, k, s->x, s->pdf, c);
             ig->eval(ig, s->ctx, s->x, k, s->f, c);
             for (size_t i = 0; i < k; i++)
-                s->f[i] = s->pdf[i] > 0 ? s->f[i] / s->pdf[i] : 0.0;
-            value += mc_sum_values(s->f, k, c) / (double)k;
+                for (int v = 0; v < nv; v++)
+                    s->f[i * (size_t)nv + (size_t)v] =
+                        s->pdf[i] > 0 ? s->f[i * (size_t)nv + (size_t)v] / s->pdf[i] : 0.0;
+            double inner[MC_MAX_VALUES] = {0};
+            mc_sum_values(s->f, k, nv, inner, c);
+            for (int v = 0; v < nv; v++)
+                value[v] += inner[v] / (double)k;
         }
-        sum += value;
+        for (int v = 0; v < nv; v++)
+            sums[v] += value[v];
     }
-    return sum / (double)n_outer;
+    for (int v = 0; v < nv; v++)
+        out[v] = sums[v] / (double)n_outer;
 }
 
 const mc_estimator_type mc_estimator_splitting = {

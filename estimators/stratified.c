@@ -73,8 +73,8 @@ void mc_stratified_grid(size_t n, int d, size_t *cells)
     }
 }
 
-static double stratified_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
-                                  mc_run *run)
+static void stratified_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
+                                mc_run *run, double *out)
 {
     const stratified_plan *pl = (const stratified_plan *)plan;
     int d = mc_one_sample_dims(ig, pl->technique);
@@ -85,7 +85,7 @@ static double stratified_estimate(const mc_plan *plan, const mc_integrand *ig, s
         inv_cells[a] = 1.0 / (double)cells[a];
 
     double *u = run->scratch->u;
-    double sum = 0.0;
+    double sums[MC_MAX_VALUES] = {0};
     for (size_t start = 0; start < n; start += MC_BATCH) {
         size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
         mc_rng_fill(&run->rng, u, count * (size_t)d);
@@ -101,9 +101,10 @@ static double stratified_estimate(const mc_plan *plan, const mc_integrand *ig, s
             }
         }
         const double *values = mc_one_sample_batch(ig, pl->technique, u, count, run);
-        sum += mc_sum_values(values, count, &run->counters);
+        mc_sum_values(values, count, ig->n_values, sums, &run->counters);
     }
-    return sum / (double)n;
+    for (int j = 0; j < ig->n_values; j++)
+        out[j] = sums[j] / (double)n;
 }
 
 const mc_estimator_type mc_estimator_stratified = {

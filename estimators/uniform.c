@@ -21,9 +21,10 @@ static mc_status uniform_bind(const mc_estimator *est, const mc_integrand *ig, m
     return MC_OK;
 }
 
-static double uniform_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run)
+static void uniform_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run,
+                             double *out)
 {
-    return mc_estimate_independent(ig, 0, n, run);
+    mc_estimate_independent(ig, 0, n, run, out);
 }
 
 const mc_estimator_type mc_estimator_uniform = {

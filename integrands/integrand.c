@@ -60,8 +60,24 @@ mc_status mc_integrand_create(const char *spec_text, mc_integrand **out, mc_erro
         status = type->create(&spec, ig, err);
         if (status) {
             free(ig->canonical);
+            free(ig->seed_key);
             free(ig);
             ig = NULL;
+        }
+    }
+    if (!status && ig->n_values == 0) {
+        ig->n_values = 1;
+        ig->report_value = 0;
+        ig->decision_weights[0] = 1.0;
+    }
+    if (!status && ig->n_items == 0)
+        ig->n_items = 1;
+    if (!status && !ig->seed_key) {
+        ig->seed_key = strdup(ig->canonical);
+        if (!ig->seed_key) {
+            mc_integrand_free(ig);
+            ig = NULL;
+            status = mc_error_set(err, MC_EIO, "out of memory");
         }
     }
     mc_spec_free(&spec);
@@ -76,6 +92,7 @@ void mc_integrand_free(mc_integrand *ig)
     if (ig->type && ig->type->destroy)
         ig->type->destroy(ig);
     free(ig->canonical);
+    free(ig->seed_key);
     free(ig);
 }
 

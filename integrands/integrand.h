@@ -15,6 +15,19 @@
  * sample behind the surface); that sample contributes 0, and pdf() returns 0 at x
  * where the technique cannot sample it.
  *
+ * Values: f may be vector-valued, k = n_values numbers per point (1 for the
+ * analytic families; R, G, B for a pixel), so that one set of samples serves
+ * every component. pdfs and MIS weights are per point, shared by the
+ * components. A row of the CSV reports one scalar of the k (report_value, or
+ * the linear combination report_weights); roulette decides on another,
+ * decision_weights (luminance for pixels), so that the samples and decisions
+ * never depend on which component a row reports.
+ *
+ * Items: an integrand may be a family of cells that share everything but one
+ * index, the item (the pixels of an image: item = y * width + x). The outer
+ * stage receives the item; the cell the spec names is `item`, and an image
+ * runs all n_items of them through one integrand, bit for bit as the cells.
+ *
  * All callbacks take batches (count points at a time) so that the cost of an
  * indirect call is spread over many samples; they must be reentrant: the
  * integrand is const and everything per-thread comes through ctx and counters.
@@ -36,6 +49,7 @@ enum {
     MC_MAX_DIM_X = 16,  /* numbers that represent one point x */
     MC_MAX_DIM_OUTER = 8,
     MC_MAX_CTX = 512,   /* bytes of one outer context */
+    MC_MAX_VALUES = 4,  /* components of one value of f */
 };
 
 /* Work counted per replicate and summed per cell; every estimator and integrand
@@ -59,7 +73,7 @@ typedef struct mc_technique {
     const char *name;
     int dim_u;         /* primary numbers consumed per sample */
     bool identity;     /* x = u and pdf = 1 / measure: estimators may skip sample() */
-    /* x[count * dim_x] and pdf[count] from u[count * dim_u]. */
+    /* x[count * dim_x] and pdf[count] from u[count * dim_u]; pdfs are per point. */
     void (*sample)(const mc_integrand *ig, const void *ctx, const double *u, size_t count,
                    double *x, double *pdf, mc_counters *counters);
     /* pdf[count] of this technique at the points x[count * dim_x]. */
@@ -72,7 +86,8 @@ typedef struct mc_technique {
 
 /* What the outer stage fixed beyond the context. */
 typedef struct mc_outer_result {
-    double term;      /* added once per outer sample (emitted light seen directly) */
+    double term[MC_MAX_VALUES]; /* added once per outer sample (emitted light seen
+                                   directly), n_values components */
     bool inner_zero;  /* the inner integral is 0 here (a camera ray that escaped) */
 } mc_outer_result;
 
@@ -86,13 +101,26 @@ struct mc_integrand {
      * known in advance); estimators call it whenever it is non-NULL. */
     int d_outer;
     size_t ctx_size;      /* <= MC_MAX_CTX */
-    mc_outer_result (*outer)(const mc_integrand *ig, const double *u, void *ctx,
+    mc_outer_result (*outer)(const mc_integrand *ig, uint64_t item, const double *u, void *ctx,
                              mc_counters *counters);
+
+    /* Values and items (see above). mc_integrand_create fills the defaults of
+     * a family that leaves them 0: one value, reported as is; one item. */
+    int n_values;                          /* k, 1 to MC_MAX_VALUES */
+    int report_value;                      /* the component a row reports, or -1: */
+    double report_weights[MC_MAX_VALUES];  /* ... this combination of them */
+    double decision_weights[MC_MAX_VALUES]; /* roulette's scalar */
+    uint64_t n_items;
+    uint64_t item;                         /* the cell's item */
+    /* What seeds hash instead of the canonical spec: the spec without the item
+     * and the reported component (NULL: the canonical spec). */
+    char *seed_key;
 
     /* Inner stage. */
     const char *domain;   /* "unit-cube", "hemisphere", ... for listings */
     double measure;       /* measure of the inner domain */
     int dim_x;
+    /* f[count * n_values], the components of point i at f[i * n_values]. */
     void (*eval)(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
                  double *f, mc_counters *counters);
     int n_techniques;
@@ -101,18 +129,23 @@ struct mc_integrand {
     int n_mis_default;              /* mis's default technique list */
     int mis_default[MC_MAX_TECHNIQUES];
 
-    /* Optional factorization f = c * v with v in [0, 1] the expensive factor;
-     * both NULL when there is none. */
+    /* Optional factorization f = c * v with v in [0, 1] the expensive factor
+     * (c has n_values components, v is one number); both NULL when there is
+     * none. */
     void (*eval_cheap)(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
                        double *c, mc_counters *counters);
     double (*eval_visibility)(const mc_integrand *ig, const void *ctx, const double *x,
                               mc_counters *counters);
 
-    /* The reference: exact (stderr 0) or a converged estimate with its standard
-     * error; has_reference false when none is known. */
+    /* The reference of the reported scalar of the cell's item: exact (stderr
+     * 0) or a converged estimate with its standard error; has_reference false
+     * when none is known. */
     bool has_reference;
     double reference;
     double reference_stderr;
+    /* The reference of every component of any item (value[n_values],
+     * standard error[n_values]); false when none. NULL for one-item integrands. */
+    bool (*reference_of)(const mc_integrand *ig, uint64_t item, double *value, double *stderr_);
 
     /* Theory for the slope tests: the variance order of stratified sampling,
      * e.g. -(1 + 2/d) for smooth f, -(1 + 1/d) with a discontinuity; 0 unknown. */
@@ -142,6 +175,16 @@ void mc_integrand_free(mc_integrand *ig);
 /* Primary dimensions of the one-sample uniform estimator: d_outer + dim_u of
  * technique 0 (the `dim` column). */
 int mc_integrand_dim(const mc_integrand *ig);
+/* The scalar a row reports of the components values[n_values]. */
+static inline double mc_integrand_report(const mc_integrand *ig, const double *values)
+{
+    if (ig->report_value >= 0)
+        return values[ig->report_value];
+    double sum = 0.0;
+    for (int k = 0; k < ig->n_values; k++)
+        sum += ig->report_weights[k] * values[k];
+    return sum;
+}
 /* Index of the technique called name, or -1. */
 int mc_integrand_technique(const mc_integrand *ig, const char *name);
 

@@ -281,8 +281,9 @@ static void test_roulette_identity(void)
             mc_rng_for_replicate(&a.rng, 9, "same", rep, MC_STREAM_SAMPLES);
             b.rng = a.rng;
             mc_rng_for_replicate(&a.rng_aux, 9, "same", rep, MC_STREAM_ROULETTE);
-            double x = roulette->type->estimate(pr, ig, 777, &a);
-            double y = plain->type->estimate(pp, ig, 777, &b);
+            double x, y;
+            mc_run_estimate(roulette, pr, ig, 777, &a, &x);
+            mc_run_estimate(plain, pp, ig, 777, &b, &y);
             same = same && x == y;
             mc_scratch_free(a.scratch);
             mc_scratch_free(b.scratch);

@@ -49,6 +49,7 @@
 #include "integrands/analytic/analytic.h"
 #include "integrands/integrand.h"
 #include "tests/check.h"
+#include "tests/integrand_probe.h"
 
 static mc_integrand *make(const char *spec)
 {
@@ -129,12 +130,12 @@ static double level_fn(double t, void *params)
     const axis *ax = &q->axes[lp->level];
     switch (ax->kind) {
     case AXIS_OUTER: {
-        mc_outer_result r = q->ig->outer(q->ig, &t, q->ctx, &q->counters);
-        q->term = r.term;
+        mc_outer_result r = probe_outer(q->ig, &t, q->ctx, &q->counters);
+        q->term = probe_term(q->ig, r);
         if (r.inner_zero)
-            return q->technique < 0 ? r.term : r.term * r.term;
+            return q->technique < 0 ? q->term : q->term * q->term;
         double inner = integrate_level(q, lp->level + 1);
-        return q->technique < 0 ? r.term + inner : inner;
+        return q->technique < 0 ? q->term + inner : inner;
     }
     case AXIS_CUBE:
         q->x[ax->index] = t;
@@ -739,8 +740,8 @@ static double one_sample(const mc_integrand *ig, int t, mc_rng *rng, void *ctx, 
     double term = 0.0;
     const void *c = NULL;
     if (ig->d_outer) {
-        mc_outer_result r = ig->outer(ig, u, ctx, counters);
-        term = r.term;
+        mc_outer_result r = probe_outer(ig, u, ctx, counters);
+        term = probe_term(ig, r);
         if (r.inner_zero) {
             *pdf = NAN;
             return term;

@@ -43,6 +43,7 @@
 #include "estimators/estimator.h"
 #include "integrands/pixel/pixel.h"
 #include "tests/check.h"
+#include "tests/integrand_probe.h"
 #include "tests/gauss_legendre.h"
 
 /* int over the parallelogram p0 + s e1 + t e2 of max(0, cos) cos_l / r^2 dA. */
@@ -124,7 +125,7 @@ static double term_quadrature(const mc_integrand *ig)
             for (int i = 0; i < ORDER; i++)
                 for (int j = 0; j < ORDER; j++) {
                     double u[2] = {(a + 0.5 * (gx[i] + 1)) / PANELS, (b + 0.5 * (gx[j] + 1)) / PANELS};
-                    sum += 0.25 * gw[i] * gw[j] * ig->outer(ig, u, ctx, &c).term;
+                    sum += 0.25 * gw[i] * gw[j] * probe_term(ig, probe_outer(ig, u, ctx, &c));
                 }
     return sum / (PANELS * PANELS);
 }
@@ -152,20 +153,21 @@ static void test_point_lights(double level)
         _Alignas(64) unsigned char ctx[MC_MAX_CTX];
         mc_counters c = {0};
         double centre[2] = {0.5, 0.5};
-        mc_outer_result r = ig->outer(ig, centre, ctx, &c);
+        mc_outer_result r = probe_outer(ig, centre, ctx, &c);
+        double term = probe_term(ig, r);
         /* at the origin: r^2 = 1.13, cos theta = 1 / sqrt(1.13), Y of kd I */
         const double w[3] = {0.2126, 0.7152, 0.0722}, kd[3] = {0.5, 0.6, 0.7}, in[3] = {2, 1, 0.5};
         double expect = 0.0;
         for (int k = 0; k < 3; k++)
             expect += w[k] * kd[k] / 3.14159265358979323846 * in[k] / (1.13 * sqrt(1.13));
         if (occluded)
-            check(r.term == 0.0 && c.rays_shadow == 1 && r.inner_zero,
-                  "blocked point light: term %.3g (0), %llu shadow ray (1)", r.term,
+            check(term == 0.0 && c.rays_shadow == 1 && r.inner_zero,
+                  "blocked point light: term %.3g (0), %llu shadow ray (1)", term,
                   (unsigned long long)c.rays_shadow);
         else
-            check(fabs(r.term - expect) <= 1e-12 * expect && r.inner_zero,
+            check(fabs(term - expect) <= 1e-12 * expect && r.inner_zero,
                   "point light at the pixel centre: term %.15f == kd/pi I cos/r^2 %.15f, inner 0",
-                  r.term, expect);
+                  term, expect);
         double ref = term_quadrature(ig);
         const char *specs[] = {"uniform", "importance", "stratified", "splitting", "roulette", "mis",
                                NULL};
@@ -258,8 +260,8 @@ int main(int argc, char **argv)
             }
             _Alignas(64) unsigned char ctx[MC_MAX_CTX];
             mc_counters unused = {0};
-            mc_outer_result r = ig->outer(ig, NULL, ctx, &unused);
-            if (ig->has_reference && ig->reference_stderr == 0 && r.term == 0 && ig->reference > 0) {
+            mc_outer_result r = probe_outer(ig, NULL, ctx, &unused);
+            if (ig->has_reference && ig->reference_stderr == 0 && probe_term(ig, r) == 0 && ig->reference > 0) {
                 px[n_pixels] = x;
                 py[n_pixels++] = y;
             }

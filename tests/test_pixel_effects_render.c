@@ -61,6 +61,7 @@
 #include "estimators/estimator.h"
 #include "integrands/pixel/render.h"
 #include "tests/check.h"
+#include "tests/integrand_probe.h"
 #include "tests/gauss_legendre.h"
 
 static const double pi = 3.14159265358979323846;
@@ -410,7 +411,7 @@ static void test_stratified_edge(void)
         for (int j = 0; j < 16; j++) {
             double u[2] = {(i + 0.5) / 16, (j + 0.5) / 16};
             mc_counters c = {0};
-            double term = ig->outer(ig, u, ctx, &c).term;
+            double term = probe_term(ig, probe_outer(ig, u, ctx, &c));
             lit += term > 0;
             dark += term == 0;
         }

@@ -41,6 +41,7 @@
 #include "estimators/estimator.h"
 #include "integrands/pixel/pixel.h"
 #include "tests/check.h"
+#include "tests/integrand_probe.h"
 
 /* Each estimator with the techniques its samples come from (NULL: MIS, judged
  * by the mixture q). */
@@ -92,14 +93,14 @@ static void pilot(const mc_integrand *ig, bool black, double *ess, bool *unreach
         void *cx = NULL;
         if (ig->d_outer > 0) {
             cx = ctx;
-            if (ig->outer(ig, u, cx, &c).inner_zero)
+            if (probe_outer(ig, u, cx, &c).inner_zero)
                 continue;
         }
         int from = u[ig->d_outer] < 0.5 ? tl : tb;
         ig->techniques[from].sample(ig, cx, u + ig->d_outer + 1, 1, x, &pdf, &c);
         if (!(pdf > 0))
             continue;
-        ig->eval(ig, cx, x, 1, &f, &c);
+        f = probe_eval(ig, cx, x, &c);
         if (f == 0)
             continue;
         for (int t = 0; t < nt; t++)

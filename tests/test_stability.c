@@ -39,6 +39,7 @@
 #include "estimators/mis.h"
 #include "integrands/pixel/brdf.h"
 #include "tests/check.h"
+#include "tests/integrand_probe.h"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define SANITIZED 1
@@ -192,6 +193,9 @@ static void make_linear(mc_integrand *ig, linear_data *d, char *canonical)
     ig->domain = "unit-interval";
     ig->measure = 1.0;
     ig->dim_x = 1;
+    ig->n_values = 1;
+    ig->decision_weights[0] = 1.0;
+    ig->n_items = 1;
     ig->eval = linear_eval;
     ig->n_techniques = 4;
     ig->techniques[0] = mc_technique_unit_cube(1);
@@ -581,14 +585,14 @@ static void case_largest_u(void)
                     const void *ctx = NULL;
                     double term = 0;
                     if (ig->d_outer > 0) {
-                        mc_outer_result r = ig->outer(ig, u, ctx_buf, &c);
-                        term = r.term;
+                        mc_outer_result r = probe_outer(ig, u, ctx_buf, &c);
+                        term = probe_term(ig, r);
                         ctx = ctx_buf;
                         if (r.inner_zero)
                             continue;
                     }
                     tech->sample(ig, ctx, u + ig->d_outer, 1, x, &pdf, &c);
-                    ig->eval(ig, ctx, x, 1, &f, &c);
+                    f = probe_eval(ig, ctx, x, &c);
                     double q;
                     tech->pdf(ig, ctx, x, 1, &q, &c);
                     double value = term + (pdf > 0 ? f / pdf : 0.0);
@@ -989,8 +993,9 @@ static void case_roulette_extremes(void)
         mc_rng_for_replicate(&run_a.rng, 12, "roulette-equivalence", j, MC_STREAM_SAMPLES);
         mc_rng_for_replicate(&run_b.rng, 12, "roulette-equivalence", j, MC_STREAM_SAMPLES);
         mc_rng_for_replicate(&run_b.rng_aux, 12, "roulette-equivalence", j, MC_STREAM_ROULETTE);
-        double a = plain_est->type->estimate(plain, ig, 1000, &run_a);
-        double b = rr_est->type->estimate(rr, ig, 1000, &run_b);
+        double a, b;
+        mc_run_estimate(plain_est, plain, ig, 1000, &run_a, &a);
+        mc_run_estimate(rr_est, rr, ig, 1000, &run_b, &b);
         same = a == b && isfinite(a);
     }
     check(same && run_b.counters.nonfinite == 0,

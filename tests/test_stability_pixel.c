@@ -32,6 +32,7 @@
 #include "estimators/estimator.h"
 #include "integrands/pixel/pixel.h"
 #include "tests/check.h"
+#include "tests/integrand_probe.h"
 
 enum { STAT_TESTS = 80 };
 static int stat_used;
@@ -126,7 +127,7 @@ static double sample_value(const mc_integrand *ig, int t, const double *u, doubl
     ig->techniques[t].sample(ig, NULL, u, 1, x, pdf, &c);
     if (!(*pdf > 0))
         return 0.0;
-    ig->eval(ig, NULL, x, 1, &f, &c);
+    f = probe_eval(ig, NULL, x, &c);
     return f;
 }
 
@@ -499,7 +500,7 @@ static void case_grazing(void)
                             double xs[MC_MAX_DIM_X], c = 0;
                             mc_counters cn = {0};
                             ig->techniques[t[k]].sample(ig, NULL, u, 1, xs, &pdf, &cn);
-                            ig->eval_cheap(ig, NULL, xs, 1, &c, &cn);
+                            c = probe_cheap(ig, NULL, xs, &cn);
                             lit_c += c > 0;
                         }
                     }
@@ -615,7 +616,7 @@ static void case_grazing(void)
                  * planar light gets light from that plane only through the
                  * rounding of cos theta (~1e-16), which a shadow ray crossing the
                  * plane rightly blocks */
-                if (!a || !b || !a->has_reference || a->outer(a, NULL, ctx, &cn).term != 0) {
+                if (!a || !b || !a->has_reference || probe_term(a, probe_outer(a, NULL, ctx, &cn)) != 0) {
                     mc_integrand_free(a);
                     mc_integrand_free(b);
                     continue;

@@ -21,6 +21,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <sys/stat.h>
 
 #include "bench/harness/image.h"
@@ -82,6 +83,7 @@ int mc_cmd_reference(int argc, char **argv)
         }
     }
     mc_render_result r;
+    opt.progress = isatty(2);
     mc_status s = mc_render_image(&opt, &r, &err);
     if (s) {
         fprintf(stderr, "mcvar reference: %s\n", err.msg);

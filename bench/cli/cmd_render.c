@@ -9,7 +9,9 @@
  *   DIR/render.csv one row per image (a row of the same integrand, estimator,
  *                 n, M and seed is replaced): sweep.csv's columns averaged over
  *                 pixels and channels, then the extra columns of
- *                 mc_render_summary (bench/harness/image.h). */
+ *                 mc_render_summary (bench/harness/image.h) and the work per
+ *                 sample of one pixel (all three channels): dims_per_sample,
+ *                 the primary numbers consumed, and rays_per_sample. */
 #include "bench/cli/commands.h"
 #include "bench/harness/image.h"
 
@@ -17,6 +19,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -117,7 +120,7 @@ static mc_status write_csv(const char *path, const mc_row *row, const mc_render_
                            const mc_render_result *r, mc_error *err)
 {
     int width = r->width, height = r->height;
-    double samples = 3.0 * (double)width * (double)height * (double)row->replicates * (double)row->n;
+    double samples = (double)width * (double)height * (double)row->replicates * (double)row->n;
     double rays = (double)(r->counters.rays_camera + r->counters.rays_shadow + r->counters.rays_brdf);
     char *line = NULL;
     size_t len = 0;
@@ -267,6 +270,7 @@ int mc_cmd_render(int argc, char **argv)
         return MC_EIO;
     }
     mc_render_result r;
+    opt.progress = isatty(2);
     mc_status s = mc_render_image(&opt, &r, &err);
     if (s) {
         fprintf(stderr, "mcvar render: %s\n", err.msg);

@@ -2,9 +2,13 @@
  * (DESIGN.md, "Statistics of a cell").
  *
  * Replicate j of a cell draws from generators seeded by (base seed, the cell's
- * canonical key, j), never by thread, and its estimate lands in slot j; the
+ * key, its item, j), never by thread, and its estimate lands in slot j; the
  * slots are reduced in index order. So every column but the timing ones is the
- * same for any thread count and any schedule. */
+ * same for any thread count and any schedule. The key is the integrand's seed
+ * key (its canonical spec, less the item and the reported component), the
+ * estimator's canonical spec and n, hashed once per cell: the pixel (x, y) of
+ * an image (bench/harness/image.c) and the cell pixel:...,x=X,y=Y,channel=C
+ * draw the same numbers. */
 #include "bench/harness/driver.h"
 
 #include <math.h>
@@ -17,21 +21,37 @@
 #include <omp.h>
 #endif
 
+#include "core/rng.h"
 #include "core/stats.h"
 
-static double thread_cpu_seconds(void)
+double mc_thread_cpu_seconds(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* The canonical key of a cell: what its seeds hash. */
-static char *cell_key(const mc_integrand *ig, const mc_plan *plan, uint64_t n)
+uint64_t mc_cell_seed_hash(const mc_integrand *ig, const mc_plan *plan, uint64_t n,
+                           uint64_t seed)
 {
     mc_strbuf sb = {0};
-    mc_strbuf_printf(&sb, "%s|%s|%llu", ig->canonical, plan->canonical, (unsigned long long)n);
-    return mc_strbuf_take(&sb);
+    mc_strbuf_printf(&sb, "%s|%s|%llu", ig->seed_key ? ig->seed_key : ig->canonical,
+                     plan->canonical, (unsigned long long)n);
+    uint64_t h = mc_rng_cell_hash(seed, sb.data);
+    mc_strbuf_free(&sb);
+    return h;
+}
+
+void mc_run_item(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
+                 uint64_t n, uint64_t cell_hash, uint64_t item, uint64_t first, uint64_t count,
+                 mc_run *run, double *values)
+{
+    run->item = item;
+    for (uint64_t j = 0; j < count; j++) {
+        mc_rng_for_cell(&run->rng, cell_hash, item, first + j, MC_STREAM_SAMPLES);
+        mc_rng_for_cell(&run->rng_aux, cell_hash, item, first + j, MC_STREAM_ROULETTE);
+        mc_run_estimate(est, plan, ig, (size_t)n, run, values + j * (uint64_t)ig->n_values);
+    }
 }
 
 int mc_cell_threads(const mc_cell_options *opt)
@@ -47,11 +67,17 @@ mc_status mc_run_replicates(const mc_integrand *ig, const mc_estimator *est, con
                             const mc_cell_options *opt, double *out, mc_counters *counters,
                             double *cpu_seconds, mc_error *err)
 {
-    char *key = cell_key(ig, plan, opt->n);
+    uint64_t hash = mc_cell_seed_hash(ig, plan, opt->n, opt->seed);
+    size_t k = (size_t)ig->n_values;
+    double *values = malloc(opt->replicates * k * sizeof *values);
+    if (!values)
+        return mc_error_set(err, MC_EIO, "out of memory");
     mc_counters total = {0};
     double cpu = 0.0;
     bool out_of_memory = false;
     long long m = (long long)opt->replicates;
+    /* A fresh block k > 0 shifts the replicate index by k * 2^40. */
+    uint64_t first = opt->seed_block << 40;
     int threads = mc_cell_threads(opt);
 #pragma omp parallel num_threads(threads) reduction(+ : cpu)
     {
@@ -61,23 +87,23 @@ mc_status mc_run_replicates(const mc_integrand *ig, const mc_estimator *est, con
 #pragma omp atomic write
             out_of_memory = true;
         }
-#pragma omp for schedule(dynamic, 1)
-        for (long long j = 0; j < m; j++) {
-            if (!run.scratch)
-                continue;
-            /* A fresh block k > 0 shifts the replicate index by k * 2^40. */
-            uint64_t index = (uint64_t)j + (opt->seed_block << 40);
-            mc_rng_for_replicate(&run.rng, opt->seed, key, index, MC_STREAM_SAMPLES);
-            mc_rng_for_replicate(&run.rng_aux, opt->seed, key, index, MC_STREAM_ROULETTE);
-            double t0 = thread_cpu_seconds();
-            out[j] = est->type->estimate(plan, ig, (size_t)opt->n, &run);
-            cpu += thread_cpu_seconds() - t0;
-        }
+        /* CPU time is read once per thread, around the replicates it runs
+         * (the loop ends without a barrier, so no waiting is counted). */
+        double t0 = mc_thread_cpu_seconds();
+#pragma omp for schedule(dynamic, 1) nowait
+        for (long long j = 0; j < m; j++)
+            if (run.scratch)
+                mc_run_item(ig, est, plan, opt->n, hash, ig->item, first + (uint64_t)j, 1, &run,
+                            values + (size_t)j * k);
+        cpu += mc_thread_cpu_seconds() - t0;
 #pragma omp critical
         mc_counters_add(&total, &run.counters);
         mc_scratch_free(run.scratch);
     }
-    free(key);
+    if (!out_of_memory)
+        for (long long j = 0; j < m; j++)
+            out[j] = mc_integrand_report(ig, values + (size_t)j * k);
+    free(values);
     if (out_of_memory)
         return mc_error_set(err, MC_EIO, "out of memory");
     if (counters)

@@ -36,8 +36,24 @@ mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_
 mc_status mc_run_cell_specs(const char *integrand_spec, const char *estimator_spec,
                             const mc_cell_options *opt, mc_row *row, mc_error *err);
 
-/* The replicate estimates themselves (for tests and F-tests): out[M], in
- * replicate order; counters summed over replicates. */
+/* The seed hash of a cell: the integrand's seed key, the plan's canonical spec
+ * and n, hashed with the base seed (once per cell, not per replicate). */
+uint64_t mc_cell_seed_hash(const mc_integrand *ig, const mc_plan *plan, uint64_t n,
+                           uint64_t seed);
+
+/* Replicates first .. first + count - 1 of item `item` of a cell, in order on
+ * the calling thread: values[j * n_values + c] for replicate first + j.
+ * run->scratch is allocated for ig; run->counters accumulate. */
+void mc_run_item(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
+                 uint64_t n, uint64_t cell_hash, uint64_t item, uint64_t first, uint64_t count,
+                 mc_run *run, double *values);
+
+/* CPU seconds of the calling thread. */
+double mc_thread_cpu_seconds(void);
+
+/* The replicate estimates themselves (for tests and F-tests): out[M], the
+ * reported scalar of each, in replicate order; counters summed over
+ * replicates. */
 mc_status mc_run_replicates(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
                             const mc_cell_options *opt, double *out, mc_counters *counters,
                             double *cpu_seconds, mc_error *err);

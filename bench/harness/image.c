@@ -1,13 +1,17 @@
 /* image.c: the image loop shared by `mcvar render`, `mcvar reference` and the
  * ray benchmarks (bench/harness/image.h).
  *
- * Each pixel and channel (R, G, B) is one cell, pixel:scene=S,x=X,y=Y,channel=C
- * with the estimator at n = spp (and ,spp=N when N decides the effect set
+ * One integrand serves the whole image: the pixel integrand, whose items are
+ * the pixels and whose values are R, G and B, bound once to the estimator.
+ * Pixel (x, y) is item y * width + x, run for M replicates by the driver's
+ * mc_run_item with the cell's seed hash, so that its mean and variance in
+ * channel C are bit for bit those of the cell
+ * pixel:scene=S,x=X,y=Y,channel=C (with ,spp=N when N decides the effect set
  * differently from the scene's Sampler pixelsamples: antialiasing only when
- * N > 1, so --spp 1 samples pixel centres, integrands/pixel/pixel.h), run for M
- * replicates by the driver (mc_run_replicates, one thread per cell; the cells
- * are spread over the threads). A replicate's seed hashes the cell's canonical
- * key, so the image is the same for any thread count. */
+ * N > 1, so --spp 1 samples pixel centres) at n = spp, M and the seed: one
+ * set of samples gives all three channels. Tiles of 16 x 16 pixels are spread
+ * over the threads dynamically; every pixel's numbers depend on its item
+ * alone, so the image is the same for any thread count. */
 #include "bench/harness/image.h"
 
 #include <math.h>
@@ -23,8 +27,6 @@
 #include "bench/harness/driver.h"
 #include "core/stats.h"
 #include "integrands/pixel/pixel.h"
-
-static const char *const channel_spec[3] = {"r", "g", "b"};
 
 static double wall_seconds(void)
 {
@@ -47,58 +49,82 @@ void mc_render_result_free(mc_render_result *r)
     memset(r, 0, sizeof *r);
 }
 
-/* One cell: pixel i, channel c. Returns its status; fills the result's slots. */
-static mc_status render_cell(const mc_render_options *opt, const char *suffix,
-                             const mc_estimator *est, int x, int y, int c, mc_render_result *r,
-                             double *estimates, mc_counters *counters, double *cpu, mc_error *err)
+enum { TILE = 16 };
+
+/* Per-thread state of the image loop, allocated once per thread. */
+typedef struct image_worker {
+    mc_run run;
+    double *values; /* M * 3 replicate estimates of one pixel */
+    mc_counters counters;
+    double cpu;
+} image_worker;
+
+/* The M replicates of pixel `item` and their per-channel mean and variance,
+ * reduced in replicate order as the driver reduces a cell (mc_run_cell). */
+static void render_pixel(const mc_render_options *opt, const mc_integrand *ig,
+                         const mc_estimator *est, const mc_plan *plan, uint64_t hash,
+                         uint64_t item, mc_render_result *r, image_worker *w)
 {
-    size_t i = (size_t)y * (size_t)r->width + (size_t)x;
-    char spec[4096];
-    snprintf(spec, sizeof spec, "pixel:scene=%s,x=%d,y=%d,channel=%s%s", opt->scene, x, y,
-             channel_spec[c], suffix);
-    mc_integrand *ig;
-    mc_status s = mc_integrand_create(spec, &ig, err);
+    double ref[3], se[3];
+    bool has_ref = ig->reference_of && ig->reference_of(ig, item, ref, se);
+    for (int c = 0; c < 3; c++) {
+        r->reference[c][item] = has_ref ? ref[c] : NAN;
+        r->reference_stderr[c][item] = has_ref ? se[c] : NAN;
+    }
+    if (opt->analytic && has_ref && se[0] == 0.0 && se[1] == 0.0 && se[2] == 0.0) {
+        for (int c = 0; c < 3; c++) {
+            r->mean[c][item] = ref[c];
+            r->variance[c][item] = 0.0;
+        }
+        return;
+    }
+    mc_run_item(ig, est, plan, opt->spp, hash, item, 0, opt->replicates, &w->run, w->values);
+    for (int c = 0; c < 3; c++) {
+        mc_accum acc = {0};
+        for (uint64_t j = 0; j < opt->replicates; j++)
+            mc_accum_add(&acc, w->values[j * 3 + (uint64_t)c]);
+        r->mean[c][item] = acc.mean;
+        r->variance[c][item] = mc_accum_variance(&acc);
+    }
+}
+
+/* The integrand of the whole image: the pixel integrand of pixel (0, 0) in
+ * luminance, whose items are the pixels; the estimator bound to it. */
+static mc_status image_integrand(const mc_render_options *opt, const mc_pixel_scene *ps,
+                                 const mc_estimator *est, mc_integrand **ig, mc_plan **plan,
+                                 mc_error *err)
+{
+    mc_strbuf sb = {0};
+    mc_strbuf_printf(&sb, "pixel:scene=%s,x=0,y=0", opt->scene);
+    /* The spp that decides antialiasing, when it is not the scene's own. */
+    if ((opt->spp > 1) != (ps->scene.pixel_samples > 1))
+        mc_strbuf_printf(&sb, ",spp=%llu", (unsigned long long)opt->spp);
+    mc_status s = mc_integrand_create(sb.data, ig, err);
+    mc_strbuf_free(&sb);
     if (s)
         return s;
-    r->reference[c][i] = ig->has_reference ? ig->reference : NAN;
-    r->reference_stderr[c][i] = ig->has_reference ? ig->reference_stderr : NAN;
-    if (opt->analytic && ig->has_reference && ig->reference_stderr == 0.0) {
-        r->mean[c][i] = ig->reference;
-        r->variance[c][i] = 0.0;
-        mc_integrand_free(ig);
-        return MC_OK;
-    }
-    mc_plan *plan = NULL;
     char why[512] = "";
-    s = mc_estimator_bind(est, ig, &plan, why, sizeof why);
-    if (!s && !plan)
-        s = mc_error_set(err, MC_EUSAGE, "estimator '%s' does not apply to %s: %s", est->canonical,
-                         ig->canonical, why);
+    s = mc_estimator_bind(est, *ig, plan, why, sizeof why);
+    if (!s && !*plan)
+        s = mc_error_set(err, MC_EUSAGE, "estimator '%s' does not apply to %s: %s",
+                         est->canonical, (*ig)->canonical, why);
     else if (s)
         mc_error_set(err, s, "%s", why);
-    if (!s) {
-        mc_cell_options cell = {.n = opt->spp, .replicates = opt->replicates, .seed = opt->seed,
-                                .threads = 1};
-        mc_counters k;
-        double t;
-        s = mc_run_replicates(ig, est, plan, &cell, estimates, &k, &t, err);
-        if (!s) {
-            mc_accum acc = {0};
-            for (uint64_t j = 0; j < opt->replicates; j++)
-                mc_accum_add(&acc, estimates[j]);
-            r->mean[c][i] = acc.mean;
-            r->variance[c][i] = mc_accum_variance(&acc);
-            mc_counters_add(counters, &k);
-            *cpu += t;
-            if (!r->dim)
-                r->dim = mc_integrand_dim(ig);
-            if (!r->estimator)
-                r->estimator = strdup(plan->canonical);
-        }
+    if (s) {
+        mc_integrand_free(*ig);
+        *ig = NULL;
     }
-    mc_estimator_free_plan(plan);
-    mc_integrand_free(ig);
     return s;
+}
+
+static void print_progress(size_t done, size_t tiles, double t0, const mc_counters *counters,
+                           double cpu)
+{
+    double elapsed = wall_seconds() - t0;
+    double eta = done ? elapsed * (double)(tiles - done) / (double)done : NAN;
+    double rays = (double)(counters->rays_camera + counters->rays_shadow + counters->rays_brdf);
+    fprintf(stderr, "\rmcvar render: %zu/%zu tiles, %.3g rays/s, ETA %.0f s   ", done, tiles,
+            cpu > 0 ? rays / cpu : 0.0, eta);
 }
 
 mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_error *err)
@@ -113,14 +139,18 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
     mc_estimator *est;
     if ((s = mc_estimator_create(opt->estimator, &est, err)))
         return s;
-    /* The spp that decides antialiasing, when it is not the scene's own. */
-    char suffix[48] = "";
-    if ((opt->spp > 1) != (ps->scene.pixel_samples > 1))
-        snprintf(suffix, sizeof suffix, ",spp=%llu", (unsigned long long)opt->spp);
+    mc_integrand *ig = NULL;
+    mc_plan *plan = NULL;
+    if ((s = image_integrand(opt, ps, est, &ig, &plan, err))) {
+        mc_estimator_free(est);
+        return s;
+    }
     r->width = ps->scene.xres;
     r->height = ps->scene.yres;
+    r->dim = mc_integrand_dim(ig);
+    r->estimator = strdup(plan->canonical);
     size_t n = (size_t)r->width * (size_t)r->height;
-    bool ok = true;
+    bool ok = r->estimator != NULL;
     for (int c = 0; c < 3; c++) {
         r->mean[c] = malloc(n * sizeof(double));
         r->variance[c] = malloc(n * sizeof(double));
@@ -128,48 +158,66 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
         r->reference_stderr[c] = malloc(n * sizeof(double));
         ok = ok && r->mean[c] && r->variance[c] && r->reference[c] && r->reference_stderr[c];
     }
-    if (!ok) {
-        mc_estimator_free(est);
-        mc_render_result_free(r);
-        return mc_error_set(err, MC_EIO, "out of memory for a %d x %d image", r->width, r->height);
-    }
-    mc_status first = MC_OK;
-    mc_error first_err = {{0}};
+    uint64_t hash = mc_cell_seed_hash(ig, plan, opt->spp, opt->seed);
+    int tiles_x = (r->width + TILE - 1) / TILE, tiles_y = (r->height + TILE - 1) / TILE;
+    long long tiles = (long long)tiles_x * tiles_y;
+    bool out_of_memory = !ok;
+    size_t done = 0;
     double cpu = 0.0, t0 = wall_seconds();
     mc_counters total = {0};
-    long long count = (long long)n;
-#pragma omp parallel num_threads(opt->threads) reduction(+ : cpu)
-    {
-        double *estimates = malloc(opt->replicates * sizeof *estimates);
-        mc_counters mine = {0};
-        mc_error e;
-#pragma omp for schedule(dynamic, 1)
-        for (long long i = 0; i < count; i++) {
-            mc_status cs = estimates ? MC_OK : mc_error_set(&e, MC_EIO, "out of memory");
-            for (int c = 0; c < 3 && !cs; c++)
-                cs = render_cell(opt, suffix, est, (int)(i % r->width), (int)(i / r->width), c, r,
-                                 estimates, &mine, &cpu, &e);
-            if (cs) {
-#pragma omp critical(mc_render_error)
-                if (!first) {
-                    first = cs;
-                    first_err = e;
-                }
+    if (ok) {
+#pragma omp parallel num_threads(opt->threads)
+        {
+            image_worker w = {0};
+            w.run.scratch = mc_scratch_alloc(ig);
+            w.values = malloc(opt->replicates * 3 * sizeof *w.values);
+            bool mine_ok = w.run.scratch && w.values;
+            if (!mine_ok) {
+#pragma omp atomic write
+                out_of_memory = true;
             }
+            /* CPU time is read once per thread, around the tiles it renders. */
+            double c0 = mc_thread_cpu_seconds();
+#pragma omp for schedule(dynamic, 1) nowait
+            for (long long t = 0; t < tiles; t++) {
+                if (!mine_ok)
+                    continue;
+                int x0 = (int)(t % tiles_x) * TILE, y0 = (int)(t / tiles_x) * TILE;
+                for (int y = y0; y < y0 + TILE && y < r->height; y++)
+                    for (int x = x0; x < x0 + TILE && x < r->width; x++)
+                        render_pixel(opt, ig, est, plan, hash,
+                                     (uint64_t)y * (uint64_t)r->width + (uint64_t)x, r, &w);
+                size_t now;
+#pragma omp atomic capture
+                now = ++done;
+#ifdef _OPENMP
+                if (opt->progress && omp_get_thread_num() == 0)
+#else
+                if (opt->progress)
+#endif
+                    print_progress(now, (size_t)tiles, t0, &w.run.counters,
+                                   mc_thread_cpu_seconds() - c0);
+            }
+            double mine = mc_thread_cpu_seconds() - c0;
+#pragma omp critical(mc_render_reduce)
+            {
+                mc_counters_add(&total, &w.run.counters);
+                cpu += mine;
+            }
+            mc_scratch_free(w.run.scratch);
+            free(w.values);
         }
-#pragma omp critical(mc_render_counters)
-        mc_counters_add(&total, &mine);
-        free(estimates);
+        if (opt->progress)
+            fputs("\r\033[K", stderr);
     }
+    mc_estimator_free_plan(plan);
+    mc_integrand_free(ig);
     mc_estimator_free(est);
-    if (first) {
-        if (err)
-            *err = first_err;
+    if (out_of_memory) {
+        mc_error_set(err, MC_EIO, "out of memory for a %d x %d image", r->width, r->height);
         mc_render_result_free(r);
-        return first;
+        return MC_EIO;
     }
-    if (!r->estimator) /* every pixel analytic: name the estimator as given */
-        r->estimator = strdup(opt->estimator);
     r->counters = total;
     r->cpu_seconds = cpu;
     r->wall_seconds = wall_seconds() - t0;
@@ -237,7 +285,8 @@ void mc_render_summary(const mc_render_options *opt, const mc_render_result *r, 
     double mse = sum_mse / count, rel_mse = sum_rel / count;
     row->rmse = sqrt(fmax(mse, 0.0));
     row->rel_rmse = sqrt(fmax(rel_mse, 0.0));
-    double estimates = m * count;
+    /* One estimate gives all three channels of a pixel. */
+    double estimates = m * (double)n;
     row->ns_per_sample = 1e9 * r->cpu_seconds / (estimates * (double)opt->spp);
     double seconds_per_estimate = r->cpu_seconds / estimates;
     row->efficiency = 1.0 / (row->variance * seconds_per_estimate);

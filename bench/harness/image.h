@@ -20,6 +20,7 @@ typedef struct mc_render_options {
     int threads;
     const char *reference_exr; /* a reference image to register first, or NULL */
     bool analytic;             /* exact pixels (Lambert's formula) are filled, not sampled */
+    bool progress;             /* a progress line on stderr (tiles, rays/s, ETA) */
 } mc_render_options;
 
 typedef struct mc_render_result {

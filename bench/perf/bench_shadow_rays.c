@@ -64,7 +64,7 @@ static size_t collect(const char *scene, const mc_pixel_scene *ps, int k, segmen
                 double u[MC_MAX_DIM_OUTER + MC_MAX_DIM_U], xs[MC_MAX_DIM_X], pdf;
                 mc_rng_fill(&rng, u, (size_t)ig->d_outer + 3);
                 void *cx = ig->d_outer ? ctx : NULL;
-                if (cx && ig->outer(ig, u, cx, &c).inner_zero)
+                if (cx && ig->outer(ig, ig->item, u, cx, &c).inner_zero)
                     continue;
                 ig->techniques[t].sample(ig, cx, u + ig->d_outer, 1, xs, &pdf, &c);
                 if (pdf > 0 && mc_pixel_shadow_ray(ig, cx, xs, out[n].org, out[n].target, &out[n].time))

@@ -39,12 +39,12 @@ static const mc_param separable_params[] = {
 /* M(beta) = int_0^1 e^{beta y} dy. */
 static double exp_mean(double beta) { return beta == 0.0 ? 1.0 : expm1(beta) / beta; }
 
-static mc_outer_result separable_outer(const mc_integrand *ig, const double *u, void *ctx,
-                                       mc_counters *counters)
+static mc_outer_result separable_outer(const mc_integrand *ig, uint64_t item, const double *u,
+                                       void *ctx, mc_counters *counters)
 {
     double x = u[0];
     *(double *)ctx = 1.0 + x * x;
-    return (mc_outer_result){.term = 0.0, .inner_zero = false};
+    return (mc_outer_result){.term = {0.0}, .inner_zero = false};
 }
 
 static void separable_eval(const mc_integrand *ig, const void *ctx, const double *y, size_t count,

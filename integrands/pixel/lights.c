@@ -56,6 +56,14 @@ static void fill_emitter(mc_emitter *e, const mc_scene *scene, int shape, int pr
     }
 }
 
+/* The power of emitter e in channel c: L_c area pi, twice for two sides;
+ * 0 where it is not a finite positive number. */
+static double emitter_power(const mc_emitter *e, int c)
+{
+    double phi = weighted(mc_channel_weights[c], e->L) * e->area * pi * (e->twosided ? 2 : 1);
+    return phi > 0 && isfinite(phi) ? phi : 0.0;
+}
+
 mc_status mc_lights_init(mc_lights *lights, const mc_scene *scene, mc_error *err)
 {
     memset(lights, 0, sizeof *lights);
@@ -99,24 +107,34 @@ mc_status mc_lights_init(mc_lights *lights, const mc_scene *scene, mc_error *err
             fill_emitter(&lights->emitters[(size_t)first + k], scene, (int)i, (int)k);
         lights->has_sphere |= scene->shapes[i].kind == MC_SHAPE_SPHERE;
     }
-    for (int c = 0; c < MC_N_CHANNELS; c++) {
+    /* One choice for every channel: the mean of the R, G and B power
+     * distributions, each normalized, so that a channel's emitters get at
+     * least a third of what that channel's power alone would give them (a
+     * defensive mixture: Hesterberg, "Weighted Average Importance Sampling
+     * and Defensive Mixture Distributions", Technometrics 1995), and no
+     * channel starves. */
+    for (size_t i = 0; i < count; i++)
+        power[i] = 0.0;
+    bool any = false;
+    for (int c = MC_CHANNEL_R; c <= MC_CHANNEL_B; c++) {
         double total = 0.0;
-        for (size_t i = 0; i < count; i++) {
-            const mc_emitter *e = &lights->emitters[i];
-            double phi = weighted(mc_channel_weights[c], e->L) * e->area * pi * (e->twosided ? 2 : 1);
-            power[i] = phi > 0 && isfinite(phi) ? phi : 0.0;
-            total += power[i];
-        }
-        /* No power in this channel: its direct light is 0 whatever is chosen;
-         * choose by area so that the light technique stays a density. */
-        if (!(total > 0))
-            for (size_t i = 0; i < count; i++)
-                power[i] = lights->emitters[i].area;
-        if (mc_alias_table_init(&lights->choose[c], power, count) != 0) {
-            free(power);
-            mc_lights_free(lights);
-            return mc_error_set(err, MC_EUSAGE, "the area lights have no area to sample");
-        }
+        for (size_t i = 0; i < count; i++)
+            total += emitter_power(&lights->emitters[i], c);
+        if (!(total > 0) || !isfinite(total))
+            continue; /* no power in this channel: its direct light is 0 */
+        any = true;
+        for (size_t i = 0; i < count; i++)
+            power[i] += emitter_power(&lights->emitters[i], c) / total;
+    }
+    /* No power at all: choose by area, so that the light technique stays a
+     * density. */
+    if (!any)
+        for (size_t i = 0; i < count; i++)
+            power[i] = lights->emitters[i].area;
+    if (mc_alias_table_init(&lights->choose, power, count) != 0) {
+        free(power);
+        mc_lights_free(lights);
+        return mc_error_set(err, MC_EUSAGE, "the area lights have no area to sample");
     }
     free(power);
     return MC_OK;
@@ -125,8 +143,7 @@ mc_status mc_lights_init(mc_lights *lights, const mc_scene *scene, mc_error *err
 void mc_lights_free(mc_lights *lights)
 {
     if (lights->n > 0)
-        for (int c = 0; c < MC_N_CHANNELS; c++)
-            mc_alias_table_free(&lights->choose[c]);
+        mc_alias_table_free(&lights->choose);
     free(lights->emitters);
     free(lights->shape_first);
     memset(lights, 0, sizeof *lights);

@@ -59,7 +59,9 @@ typedef struct mc_lights {
     mc_emitter *emitters;
     size_t n;
     int *shape_first;    /* per shape: index of its first emitter, or -1 */
-    mc_alias_table choose[MC_N_CHANNELS]; /* by power in each channel */
+    /* Emitters by power: the mean of the normalized R, G and B power
+     * distributions, one choice for every channel (lights.c). */
+    mc_alias_table choose;
     bool has_sphere;
 } mc_lights;
 

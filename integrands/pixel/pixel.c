@@ -29,14 +29,18 @@ enum { X_DIR = 0, X_POINT = 3, X_EMITTER = 6, X_COS_LIGHT = 7 };
 _Static_assert(sizeof(mc_pixel_ctx) <= MC_MAX_CTX, "the outer context must fit MC_MAX_CTX");
 _Static_assert((int)MC_PIXEL_DIM_X <= (int)MC_MAX_DIM_X, "x must fit MC_MAX_DIM_X");
 
+/* Every choice that shapes the samples (an emitter by power over R, G and B,
+ * a BRDF lobe by luminance) is the same whichever channel a row reports, so
+ * that one set of samples serves R, G and B: a pixel of an image and the cell
+ * of one of its channels draw the same numbers and trace the same rays. */
 typedef struct pixel_data {
     const mc_pixel_scene *ps;
-    int x, y;
-    mc_channel channel;
-    const double *w;             /* channel weights */
-    const mc_alias_table *choose; /* emitters by power in this channel */
+    int x, y;                    /* the cell's pixel (its item) */
+    mc_channel channel;          /* the reported one */
+    const double *w;             /* luminance weights: lobe choices */
+    const mc_alias_table *choose; /* emitters by power (lights.h) */
     unsigned effects;            /* the scene's at this pixel's spp */
-    bool fixed_hit;              /* d_outer == 0: the one context */
+    bool fixed_hit;              /* d_outer == 0: the cell pixel's one context */
     mc_pixel_ctx fixed;
     mc_outer_result fixed_result;
 } pixel_data;
@@ -53,8 +57,9 @@ static const mc_param pixel_params[] = {
 
 static const pixel_data *data_of(const mc_integrand *ig) { return ig->data; }
 
-/* The context: the outer stage's, or the one fixed at creation. NULL when the
- * camera ray escaped (then every f is 0). */
+/* The context: the outer stage's, or with ctx NULL the one fixed at creation
+ * for the cell's pixel (d_outer == 0). NULL when the camera ray escaped (then
+ * every f is 0). */
 static const mc_pixel_ctx *context(const mc_integrand *ig, const void *ctx)
 {
     const pixel_data *d = data_of(ig);
@@ -107,56 +112,63 @@ static void trace_direction(const pixel_data *d, const mc_pixel_ctx *c, mc_vec3 
 
 /* ---- the outer stage ------------------------------------------------------- */
 
-static mc_outer_result camera_stage(const mc_integrand *ig, const double *u, mc_pixel_ctx *c,
-                                    mc_counters *counters)
+static mc_outer_result camera_stage(const mc_integrand *ig, int px, int py, const double *u,
+                                    mc_pixel_ctx *c, mc_counters *counters)
 {
     const pixel_data *d = data_of(ig);
     const mc_pixel_scene *ps = d->ps;
     mc_vec3 org, dir;
     double weight, time;
-    mc_pixel_camera_ray(ps, d->effects, d->x, d->y, u, &org, &dir, &weight, &time);
+    mc_pixel_camera_ray(ps, d->effects, px, py, u, &org, &dir, &weight, &time);
+    mc_outer_result r = {.term = {0.0}, .inner_zero = true};
     if (!mc_pixel_first_hit(ps, org, dir, weight, time, c, counters)) {
         c->material = -1;
-        return (mc_outer_result){0.0, true};
+        return r;
     }
     double rgb[3];
     mc_pixel_term_rgb(ps, c, rgb, counters);
-    double term = weight * (d->w[0] * rgb[0] + d->w[1] * rgb[1] + d->w[2] * rgb[2]);
+    for (int k = 0; k < 3; k++)
+        r.term[k] = weight * rgb[k];
     const mc_material *m = &ps->scene.materials[c->material];
     double reflect = 0.0;
     for (int k = 0; k < 3; k++)
-        reflect += d->w[k] * (m->kd[k] + (m->kind == MC_MATERIAL_PHONG ? m->ks[k] : 0.0));
-    /* Nothing to reflect in this channel, or nothing to light the point. */
-    bool inner_zero = ps->lights.n == 0 || !(reflect > 0) || weight == 0;
-    return (mc_outer_result){term, inner_zero};
+        reflect += m->kd[k] + (m->kind == MC_MATERIAL_PHONG ? m->ks[k] : 0.0);
+    /* Nothing to reflect in any channel, or nothing to light the point. */
+    r.inner_zero = ps->lights.n == 0 || !(reflect > 0) || weight == 0;
+    return r;
 }
 
-static mc_outer_result pixel_outer(const mc_integrand *ig, const double *u, void *ctx,
-                                   mc_counters *counters)
+static mc_outer_result pixel_outer(const mc_integrand *ig, uint64_t item, const double *u,
+                                   void *ctx, mc_counters *counters)
 {
     const pixel_data *d = data_of(ig);
-    if (ig->d_outer == 0) {
+    if (ig->d_outer == 0 && item == ig->item) {
         /* Deterministic: the context fixed at creation. */
         *(mc_pixel_ctx *)ctx = d->fixed;
         if (!d->fixed_hit)
             ((mc_pixel_ctx *)ctx)->material = -1;
         return d->fixed_result;
     }
-    return camera_stage(ig, u, ctx, counters);
+    int width = d->ps->scene.xres;
+    return camera_stage(ig, (int)(item % (uint64_t)width), (int)(item / (uint64_t)width), u, ctx,
+                        counters);
 }
 
 /* ---- f = c * V ------------------------------------------------------------- */
 
-/* c: the unoccluded contribution w f_r Le cos of point x. */
-static double contribution(const pixel_data *d, const mc_pixel_ctx *c, const double *x)
+/* c: the unoccluded contribution w f_r Le cos of point x in R, G, B; false
+ * when it is 0 in all three. */
+static bool contribution(const pixel_data *d, const mc_pixel_ctx *c, const double *x,
+                         double rgb[3])
 {
+    rgb[0] = rgb[1] = rgb[2] = 0.0;
     int ei = (int)x[X_EMITTER];
     if (ei < 0)
-        return 0.0;
+        return false;
     mc_vec3 wi = x_dir(x);
     double cos_s = mc_vec3_dot(c->ns, wi);
     if (!(mc_vec3_dot(c->ng, wi) > 0) || !(cos_s > 0))
-        return 0.0;
+        return false;
     const mc_emitter *e = &d->ps->lights.emitters[ei];
     mc_vec3 y = x_point(x);
     if (e->kind == MC_SHAPE_SPHERE) {
@@ -165,17 +177,19 @@ static double contribution(const pixel_data *d, const mc_pixel_ctx *c, const dou
         if (mc_vec3_dot(out, mc_vec3_sub(c->p, y)) <= 0 &&
             mc_vec3_dot(mc_vec3_sub(c->p, e->center), mc_vec3_sub(c->p, e->center)) >
                 e->radius * e->radius)
-            return 0.0;
+            return false;
     }
     mc_vec3 wl = mc_vec3_neg(wi);
     if (!e->twosided && mc_vec3_dot(mc_emitter_normal(e, y), wl) <= 0)
-        return 0.0;
+        return false;
     double f[3];
     mc_brdf_eval(&d->ps->scene.materials[c->material], c->ns, c->wo, wi, f);
-    double sum = 0.0;
-    for (int k = 0; k < 3; k++)
-        sum += d->w[k] * f[k] * e->L[k];
-    return c->weight * sum * cos_s;
+    bool nonzero = false;
+    for (int k = 0; k < 3; k++) {
+        rgb[k] = c->weight * (f[k] * e->L[k]) * cos_s;
+        nonzero = nonzero || rgb[k] != 0.0;
+    }
+    return nonzero;
 }
 
 /* The shadow ray from the shading point to the emitter point of x. */
@@ -218,10 +232,16 @@ static void pixel_eval(const mc_integrand *ig, const void *ctx, const double *x,
     const mc_pixel_ctx *c = context(ig, ctx);
     for (size_t i = 0; i < count; i++) {
         const double *xi = x + i * MC_PIXEL_DIM_X;
-        double v = c ? contribution(d, c, xi) : 0.0;
-        if (v != 0.0)
-            v *= visibility(d, c, xi, counters);
-        f[i] = v;
+        double *fi = f + 3 * i;
+        if (!c) {
+            fi[0] = fi[1] = fi[2] = 0.0;
+            continue;
+        }
+        if (contribution(d, c, xi, fi)) {
+            double v = visibility(d, c, xi, counters);
+            for (int k = 0; k < 3; k++)
+                fi[k] *= v;
+        }
     }
 }
 
@@ -230,8 +250,13 @@ static void pixel_eval_cheap(const mc_integrand *ig, const void *ctx, const doub
 {
     const pixel_data *d = data_of(ig);
     const mc_pixel_ctx *c = context(ig, ctx);
-    for (size_t i = 0; i < count; i++)
-        cv[i] = c ? contribution(d, c, x + i * MC_PIXEL_DIM_X) : 0.0;
+    for (size_t i = 0; i < count; i++) {
+        double *ci = cv + 3 * i;
+        if (c)
+            contribution(d, c, x + i * MC_PIXEL_DIM_X, ci);
+        else
+            ci[0] = ci[1] = ci[2] = 0.0;
+    }
 }
 
 static double pixel_eval_visibility(const mc_integrand *ig, const void *ctx, const double *x,
@@ -249,7 +274,8 @@ bool mc_pixel_shadow_ray(const mc_integrand *ig, const void *ctx, const double *
 {
     const pixel_data *d = data_of(ig);
     const mc_pixel_ctx *c = context(ig, ctx);
-    if (!c || contribution(d, c, x) == 0.0 || !shadow_needed(d, c, x))
+    double rgb[3];
+    if (!c || !contribution(d, c, x, rgb) || !shadow_needed(d, c, x))
         return false;
     shadow_segment(d, c, x, org, target);
     *time = c->time;
@@ -455,27 +481,41 @@ static mc_technique technique(const char *name, int dim_u,
                           .pdf = pdf, .second_moment = NAN};
 }
 
-static void set_reference(mc_integrand *ig, const pixel_data *d)
+/* The reference of pixel `item` in R, G, B: exact where Lambert's formula
+ * applies, else from a registered reference image; false when neither. */
+static bool pixel_reference_of(const mc_integrand *ig, uint64_t item, double *value,
+                               double *stderr_)
 {
+    const pixel_data *d = data_of(ig);
     const mc_pixel_scene *ps = d->ps;
-    double rgb[3];
-    if (mc_pixel_analytic(ps, d->effects, d->x, d->y, rgb)) {
-        ig->has_reference = true;
-        ig->reference = d->w[0] * rgb[0] + d->w[1] * rgb[1] + d->w[2] * rgb[2];
-        ig->reference_stderr = 0.0;
-        return;
+    int width = ps->scene.xres;
+    int px = (int)(item % (uint64_t)width), py = (int)(item / (uint64_t)width);
+    if (mc_pixel_analytic(ps, d->effects, px, py, value)) {
+        stderr_[0] = stderr_[1] = stderr_[2] = 0.0;
+        return true;
     }
     if (!ps->reference[0])
-        return;
-    size_t i = (size_t)d->y * (size_t)ps->scene.xres + (size_t)d->x;
-    double value = 0.0, var = 0.0;
+        return false;
     for (int k = 0; k < 3; k++) {
-        value += d->w[k] * ps->reference[k][i];
-        /* The reference estimates its channels independently. */
-        var += d->w[k] * d->w[k] * (double)ps->reference_stderr[k][i] * ps->reference_stderr[k][i];
+        value[k] = ps->reference[k][item];
+        stderr_[k] = ps->reference_stderr[k][item];
     }
+    return true;
+}
+
+static void set_reference(mc_integrand *ig)
+{
+    double rgb[3], se[3];
+    if (!pixel_reference_of(ig, ig->item, rgb, se))
+        return;
     ig->has_reference = true;
-    ig->reference = value;
+    ig->reference = mc_integrand_report(ig, rgb);
+    /* The reference estimates its channels independently. */
+    double var = 0.0;
+    for (int k = 0; k < 3; k++) {
+        double w = ig->report_value >= 0 ? (k == ig->report_value) : ig->report_weights[k];
+        var += w * w * se[k] * se[k];
+    }
     ig->reference_stderr = sqrt(var);
 }
 
@@ -521,10 +561,17 @@ static mc_status pixel_create(const mc_spec *spec, mc_integrand *ig, mc_error *e
     for (int k = 0; k < MC_N_CHANNELS; k++)
         if (!strcmp(channel, mc_channel_names[k]))
             d->channel = (mc_channel)k;
-    d->w = mc_channel_weights[d->channel];
+    d->w = mc_channel_weights[MC_CHANNEL_Y];
     d->effects = mc_pixel_effects_at(ps, spp);
-    d->choose = ps->lights.n ? &ps->lights.choose[d->channel] : NULL;
+    d->choose = ps->lights.n ? &ps->lights.choose : NULL;
     ig->data = d;
+
+    ig->n_values = 3;
+    ig->report_value = d->channel == MC_CHANNEL_Y ? -1 : (int)d->channel - 1;
+    for (int k = 0; k < 3; k++)
+        ig->report_weights[k] = ig->decision_weights[k] = mc_channel_weights[MC_CHANNEL_Y][k];
+    ig->n_items = (uint64_t)ps->scene.xres * (uint64_t)ps->scene.yres;
+    ig->item = (uint64_t)d->y * (uint64_t)ps->scene.xres + (uint64_t)d->x;
 
     mc_strbuf sb = {0};
     mc_strbuf_printf(&sb, "pixel:scene=%s,x=%d,y=%d,channel=%s", scene_name, d->x, d->y,
@@ -533,6 +580,11 @@ static mc_status pixel_create(const mc_spec *spec, mc_integrand *ig, mc_error *e
     if (spp > 0)
         mc_strbuf_printf(&sb, ",spp=%ld", spp);
     ig->canonical = mc_strbuf_take(&sb);
+    /* Seeds hash the image, not the pixel or channel (the item is mixed in). */
+    mc_strbuf_printf(&sb, "pixel:scene=%s", scene_name);
+    if (spp > 0)
+        mc_strbuf_printf(&sb, ",spp=%ld", spp);
+    ig->seed_key = mc_strbuf_take(&sb);
 
     ig->d_outer = mc_pixel_outer_dims(d->effects);
     ig->ctx_size = sizeof(mc_pixel_ctx);
@@ -571,10 +623,11 @@ static mc_status pixel_create(const mc_spec *spec, mc_integrand *ig, mc_error *e
 
     if (ig->d_outer == 0) {
         mc_counters unused = {0};
-        d->fixed_result = camera_stage(ig, NULL, &d->fixed, &unused);
+        d->fixed_result = camera_stage(ig, d->x, d->y, NULL, &d->fixed, &unused);
         d->fixed_hit = d->fixed.material >= 0;
     }
-    set_reference(ig, d);
+    ig->reference_of = pixel_reference_of;
+    set_reference(ig);
     return MC_OK;
 }
 
