@@ -43,3 +43,5 @@ test('pixel-effects', executable('test_pixel_effects', 'test_pixel_effects.c', d
 test('pixel-effects-render', executable('test_pixel_effects_render', 'test_pixel_effects_render.c',
   dependencies: mcvar_dep), args: [meson.current_source_dir() / 'pbrt_real'],
   timeout: 300)
+test('render-cells', executable('test_render_cells', 'test_render_cells.c', dependencies: mcvar_dep),
+  timeout: 300)
