@@ -11,6 +11,10 @@ warnings = cc.get_supported_arguments([
   '-Wformat=2', '-Wvla', '-Wundef', '-Wno-unused-parameter',
 ])
 add_project_arguments(warnings, '-D_POSIX_C_SOURCE=200809L', '-D_DEFAULT_SOURCE', language: 'c')
+# GCC vectorizes at -O2 only loops whose trip count needs no epilogue; the
+# batch loops (count <= 256, unknown) need the cheap cost model. Element-wise
+# arithmetic is unchanged by it, and sums are never reordered (no -ffast-math).
+add_project_arguments(cc.get_supported_arguments(['-fvect-cost-model=cheap']), language: 'c')
 # The version report.md and `mcvar check` print (reports/report_md.c).
 add_project_arguments('-DMC_VERSION="' + meson.project_version() + '"', language: 'c')
 

@@ -50,7 +50,14 @@ static inline uint64_t mc_rng_next(mc_rng *r)
 /* A double in [0, 1) with 53 random bits; the largest value is 1 - 2^-53. */
 static inline double mc_rng_double(mc_rng *r) { return (double)(mc_rng_next(r) >> 11) * 0x1.0p-53; }
 
-/* Fill u[0..count) with doubles in [0, 1). */
+/* Fill u[0..count) with doubles in [0, 1). Fewer than MC_RNG_LANES_FROM
+ * numbers are the next outputs of r. From that count on, r advances by
+ * MC_RNG_LANES outputs, each seeding (through SplitMix64) one of MC_RNG_LANES
+ * xoshiro256+ lanes, and u[i] for i < LANES * floor(count / LANES) is the
+ * (i / LANES)-th output of lane i % LANES; the rest are the next outputs of
+ * r. Independent lanes run side by side (SIMD where the processor has AVX2,
+ * chosen at run time), and the numbers are the same on every machine. */
+enum { MC_RNG_LANES = 8, MC_RNG_LANES_FROM = 64 };
 void mc_rng_fill(mc_rng *r, double *u, size_t count);
 
 /* Seed from a 64-bit key via SplitMix64 (the authors' recommended seeding). */

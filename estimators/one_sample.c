@@ -56,22 +56,26 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
     return values;
 }
 
-/* Four partial sums: the additions overlap instead of waiting on each other
- * (a single chain costs one add latency per sample), and the error grows
- * more slowly than with one running sum. */
+/* Eight partial sums, value i into sum i % 8: the additions overlap instead
+ * of waiting on each other (a single chain costs one add latency per sample),
+ * and the error grows more slowly than with one running sum. */
 static double sum_scalar(const double *values, size_t count)
 {
-    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, s4 = 0.0, s5 = 0.0, s6 = 0.0, s7 = 0.0;
     size_t i = 0;
-    for (; i + 4 <= count; i += 4) {
+    for (; i + 8 <= count; i += 8) {
         s0 += values[i];
         s1 += values[i + 1];
         s2 += values[i + 2];
         s3 += values[i + 3];
+        s4 += values[i + 4];
+        s5 += values[i + 5];
+        s6 += values[i + 6];
+        s7 += values[i + 7];
     }
     for (; i < count; i++)
         s0 += values[i];
-    return (s0 + s1) + (s2 + s3);
+    return ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7));
 }
 
 void mc_sum_values(const double *values, size_t count, int k, double *sums,

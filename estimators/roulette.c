@@ -161,11 +161,12 @@ static void roulette_estimate(const mc_plan *plan, const mc_integrand *ig, size_
     double sums[MC_MAX_VALUES] = {0};
     for (size_t start = 0; start < n; start += MC_BATCH) {
         size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
+        /* The batch's numbers in one fill, as the plain estimator draws them. */
+        mc_rng_fill(&run->rng, s->u, count * dims);
         for (size_t i = 0; i < count; i++) {
-            mc_rng_fill(&run->rng, u, dims);
             c->evals++;
             c->dims += dims;
-            double w = cheap_weight(ig, pl->technique, u, run, term, x, cv, &pdf);
+            double w = cheap_weight(ig, pl->technique, s->u + i * dims, run, term, x, cv, &pdf);
             double *value = s->f + i * nv;
             for (size_t v = 0; v < nv; v++)
                 value[v] = term[v];

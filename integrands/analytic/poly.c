@@ -25,12 +25,19 @@ static void poly_eval(const mc_integrand *ig, const void *ctx, const double *x, 
 {
     long k = ((const poly *)ig->data)->k;
     /* Power by repeated multiplication, the loop over the batch innermost so
-     * that it vectorizes. */
+     * that it vectorizes (restrict: x and f never overlap). */
+    const double *restrict in = x;
+    double *restrict out = f;
+    if (k == 0) {
+        for (size_t i = 0; i < count; i++)
+            out[i] = 1.0;
+        return;
+    }
     for (size_t i = 0; i < count; i++)
-        f[i] = k > 0 ? x[i] : 1.0;
+        out[i] = in[i];
     for (long j = 1; j < k; j++)
         for (size_t i = 0; i < count; i++)
-            f[i] *= x[i];
+            out[i] *= in[i];
 }
 
 static mc_status poly_create(const mc_spec *spec, mc_integrand *ig, mc_error *err)
