@@ -33,6 +33,7 @@ inc = include_directories('.')
 
 subdir('core')
 subdir('integrands')
+subdir('scenes')
 subdir('estimators')
 subdir('reports')
 lib_sources += files('bench/harness/driver.c', 'bench/harness/image.c', 'bench/cli/cli.c')
@@ -45,6 +46,7 @@ mcvar_dep = declare_dependency(link_with: mcvar_lib, include_directories: inc,
 
 subdir('bench')
 subdir('tests')
+install_man('docs/mcvar.1')
 
 summary({
   'OpenMP': omp_dep.found(),

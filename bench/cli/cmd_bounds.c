@@ -14,7 +14,6 @@
 #include "bench/cli/commands.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -23,17 +22,36 @@
 #include "reports/check.h"
 #include "reports/csv.h"
 
-__attribute__((format(printf, 1, 2))) static int usage(const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    fprintf(stderr, "mcvar bounds: ");
-    vfprintf(stderr, fmt, ap);
-    va_end(ap);
-    fprintf(stderr, "\n(usage: mcvar bounds SWEEP.csv --headroom X -o FILE [-m M] [-s SEED] "
-                    "[--orderings] [--ordering-ratio R])\n");
-    return MC_EUSAGE;
-}
+#define BOUNDS_REPLICATES 64
+#define BOUNDS_SEED 1
+#define BOUNDS_ORDERING_RATIO 0.5
+
+static const mc_cli_option bounds_options[] = {
+    {"--headroom", "X", NULL,
+     "variance_bound = X times the baseline's variance; X > 0, and it should cover the "
+     "baseline's own error, X >= 1 + 3 sqrt(2 / (M_b - 1) + kurtosis / M_b) (a warning counts "
+     "the bounds below it)", MC_CLI_REQUIRED},
+    {"-o", "FILE", NULL, "the bounds file to write", MC_CLI_REQUIRED},
+    {"-m", "M", MC_CLI_STR(BOUNDS_REPLICATES),
+     "the replicates mcvar check runs per cell without a sweep, 2 to 1e8", 0},
+    {"-s", "SEED", MC_CLI_STR(BOUNDS_SEED), "the seed mcvar check runs with", 0},
+    {"--orderings", NULL, NULL,
+     "also state, for each estimator whose baseline variance is at most R times uniform's on "
+     "the same integrand and n, that its variance stays at most uniform's (an F-test)", 0},
+    {"--ordering-ratio", "R", MC_CLI_STR(BOUNDS_ORDERING_RATIO),
+     "the ratio R of --orderings, in (0, 1]", 0},
+    {NULL, NULL, NULL, NULL, 0},
+};
+
+const mc_cli_command mc_cli_bounds = {
+    .name = "bounds",
+    .operands = "SWEEP.csv",
+    .summary = "Write a bounds file for mcvar check from a large-M baseline sweep: one variance "
+               "bound per row (rows whose variance is NaN or whose variance diagnostic fired "
+               "are skipped and counted).",
+    .options = bounds_options,
+    .run = mc_cmd_bounds,
+};
 
 static void format_range(char *buf, size_t size, uint64_t lo, uint64_t hi)
 {
@@ -46,49 +64,52 @@ static void format_range(char *buf, size_t size, uint64_t lo, uint64_t hi)
 int mc_cmd_bounds(int argc, char **argv)
 {
     const char *sweep_path = NULL, *out_path = NULL;
-    mc_bounds_options opt = {.headroom = NAN, .replicates = 64, .seed = 1, .ordering_ratio = 0.5};
+    mc_bounds_options opt = {.headroom = NAN, .replicates = BOUNDS_REPLICATES,
+                             .seed = BOUNDS_SEED, .ordering_ratio = BOUNDS_ORDERING_RATIO};
     for (int i = 1; i < argc; i++) {
-        const char *arg = argv[i];
-        if (!strcmp(arg, "--orderings")) {
+        const mc_cli_option *o;
+        const char *value;
+        mc_cli_arg kind = mc_cli_next(&mc_cli_bounds, argc, argv, &i, &o, &value);
+        if (kind == MC_CLI_HELP)
+            return 0;
+        if (kind == MC_CLI_ERROR)
+            return MC_EUSAGE;
+        if (kind == MC_CLI_OPERAND) {
+            if (sweep_path)
+                return mc_cli_usage_error(
+                    &mc_cli_bounds, "one baseline sweep at most (a second one: '%s')", value);
+            sweep_path = value;
+        } else if (!strcmp(o->name, "--orderings")) {
             opt.orderings = true;
-            continue;
-        }
-        bool valued = !strcmp(arg, "--headroom") || !strcmp(arg, "-o") || !strcmp(arg, "-m") ||
-                      !strcmp(arg, "-s") || !strcmp(arg, "--ordering-ratio");
-        if (valued && i + 1 >= argc)
-            return usage("option '%s' needs a value", arg);
-        const char *value = valued ? argv[++i] : NULL;
-        if (!strcmp(arg, "--headroom")) {
+        } else if (!strcmp(o->name, "--headroom")) {
             if (!mc_parse_real(value, &opt.headroom) || !(opt.headroom > 0.0))
-                return usage("--headroom needs a factor > 0 (e.g. 1.1), not '%s'", value);
-        } else if (!strcmp(arg, "--ordering-ratio")) {
+                return mc_cli_usage_error(
+                    &mc_cli_bounds, "--headroom needs a factor > 0 (e.g. 1.1), not '%s'", value);
+        } else if (!strcmp(o->name, "--ordering-ratio")) {
             if (!mc_parse_real(value, &opt.ordering_ratio) ||
                 !(opt.ordering_ratio > 0.0 && opt.ordering_ratio <= 1.0))
-                return usage("--ordering-ratio needs a ratio in (0, 1], not '%s'", value);
-        } else if (!strcmp(arg, "-o")) {
+                return mc_cli_usage_error(
+                    &mc_cli_bounds, "--ordering-ratio needs a ratio in (0, 1], not '%s'", value);
+        } else if (!strcmp(o->name, "-o")) {
             out_path = value;
-        } else if (!strcmp(arg, "-m")) {
+        } else if (!strcmp(o->name, "-m")) {
             if (!mc_cli_parse_u64(value, &opt.replicates) || opt.replicates < 2 ||
                 opt.replicates > 100000000)
-                return usage("-m needs a whole number of replicates from 2 to 1e8, not '%s'",
-                             value);
-        } else if (!strcmp(arg, "-s")) {
-            if (!mc_cli_parse_u64(value, &opt.seed))
-                return usage("-s needs a whole number seed, not '%s'", value);
-        } else if (arg[0] == '-' && arg[1]) {
-            return usage("unknown option '%s'", arg);
-        } else if (!sweep_path) {
-            sweep_path = arg;
+                return mc_cli_usage_error(
+                    &mc_cli_bounds,
+                    "-m needs a whole number of replicates from 2 to 1e8, not '%s'", value);
         } else {
-            return usage("one baseline sweep at most (a second one: '%s')", arg);
+            if (!mc_cli_parse_u64(value, &opt.seed))
+                return mc_cli_usage_error(&mc_cli_bounds, "-s needs a whole number seed, not '%s'",
+                                          value);
         }
     }
     if (!sweep_path)
-        return usage("the baseline SWEEP.csv is required");
+        return mc_cli_usage_error(&mc_cli_bounds, "the baseline SWEEP.csv is required");
     if (isnan(opt.headroom))
-        return usage("--headroom X is required (e.g. 1.1)");
+        return mc_cli_usage_error(&mc_cli_bounds, "--headroom X is required (e.g. 1.1)");
     if (!out_path)
-        return usage("-o FILE is required");
+        return mc_cli_usage_error(&mc_cli_bounds, "-o FILE is required");
 
     mc_error err = {{0}};
     mc_row *rows = NULL;

@@ -11,13 +11,8 @@
  * for a usage or input error, 3 for a runtime failure. */
 #include "bench/cli/commands.h"
 
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 #include "bench/cli/cli.h"
 #include "bench/harness/driver.h"
@@ -87,63 +82,76 @@ static mc_status validate(const char *path, const mc_bounds *b, mc_error *err)
     return s;
 }
 
-__attribute__((format(printf, 1, 2))) static int usage(const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    fprintf(stderr, "mcvar check: ");
-    vfprintf(stderr, fmt, ap);
-    va_end(ap);
-    fprintf(stderr, "\n(usage: mcvar check --bounds FILE [SWEEP.csv] [--alpha A] [-t THREADS] "
-                    "[--block K])\n");
-    return MC_EUSAGE;
-}
+static const mc_cli_option check_options[] = {
+    {"--bounds", "FILE", NULL,
+     "the bounds file (mcvar bounds; reports/bounds/quick.csv is the CI's)", MC_CLI_REQUIRED},
+    {"--alpha", "A", MC_CLI_STR(MC_CHECK_ALPHA),
+     "the family-wise false-alarm rate of all the tests together (each test's level is "
+     "Sidak-corrected), strictly between 0 and 1", 0},
+    {"-t", "THREADS", "the processor count", "worker threads for the cells it runs, 1 to 1024", 0},
+    {"--block", "K", "0, the bounds' own seeds",
+     "run the cells on fresh seed block K instead (the re-run of a failing bound uses K + 1), "
+     "for studies of the false-alarm rate; 0 to 2^24 - 2", 0},
+    {NULL, NULL, NULL, NULL, 0},
+};
+
+const mc_cli_command mc_cli_check = {
+    .name = "check",
+    .operands = "[SWEEP.csv]",
+    .summary = "The CI gate on variance bounds: every variance bound, ordering, bias test and "
+               "nonfinite count of the bounds file must hold.",
+    .options = check_options,
+    .details = "With SWEEP.csv it judges that file as it stands: every bound must find its row "
+               "and each test runs once. Without it, it runs the cells the bounds name (their "
+               "n, replicates and seed) and re-runs the cells of a failing bound on a fresh "
+               "block of seeds; a bound fails only if it fails on both runs. It prints every "
+               "failing bound with its figures, then a summary line. Exit 0 when every bound "
+               "holds, 1 when any fails.",
+    .run = mc_cmd_check,
+};
 
 int mc_cmd_check(int argc, char **argv)
 {
     const char *bounds_path = NULL, *sweep_path = NULL;
     double alpha = MC_CHECK_ALPHA;
     uint64_t block = 0;
-#ifdef _OPENMP
-    int threads = omp_get_num_procs();
-#else
-    int threads = 1;
-#endif
+    int threads = mc_cli_default_threads();
     for (int i = 1; i < argc; i++) {
-        const char *arg = argv[i];
-        bool valued = !strcmp(arg, "--bounds") || !strcmp(arg, "--alpha") ||
-                      !strcmp(arg, "-t") || !strcmp(arg, "--block");
-        if (valued && i + 1 >= argc)
-            return usage("option '%s' needs a value", arg);
+        const mc_cli_option *o;
+        const char *value;
+        mc_cli_arg kind = mc_cli_next(&mc_cli_check, argc, argv, &i, &o, &value);
+        if (kind == MC_CLI_HELP)
+            return 0;
+        if (kind == MC_CLI_ERROR)
+            return MC_EUSAGE;
         uint64_t v;
-        if (!strcmp(arg, "--bounds")) {
-            bounds_path = argv[++i];
-        } else if (!strcmp(arg, "--alpha")) {
-            const char *value = argv[++i];
+        if (kind == MC_CLI_OPERAND) {
+            if (sweep_path)
+                return mc_cli_usage_error(&mc_cli_check,
+                                          "one sweep file at most (a second one: '%s')", value);
+            sweep_path = value;
+        } else if (!strcmp(o->name, "--bounds")) {
+            bounds_path = value;
+        } else if (!strcmp(o->name, "--alpha")) {
             if (!mc_parse_real(value, &alpha) || !(alpha > 0.0 && alpha < 1.0))
-                return usage("--alpha needs a false-alarm rate strictly between 0 and 1, not '%s'",
-                             value);
-        } else if (!strcmp(arg, "-t")) {
-            const char *value = argv[++i];
+                return mc_cli_usage_error(
+                    &mc_cli_check,
+                    "--alpha needs a false-alarm rate strictly between 0 and 1, not '%s'", value);
+        } else if (!strcmp(o->name, "-t")) {
             if (!mc_cli_parse_u64(value, &v) || v < 1 || v > 1024)
-                return usage("-t needs a thread count from 1 to 1024, not '%s'", value);
+                return mc_cli_usage_error(
+                    &mc_cli_check, "-t needs a thread count from 1 to 1024, not '%s'", value);
             threads = (int)v;
-        } else if (!strcmp(arg, "--block")) {
-            const char *value = argv[++i];
-            if (!mc_cli_parse_u64(value, &v) || v > (UINT64_C(1) << 24) - 2)
-                return usage("--block needs a seed block number from 0 to 2^24 - 2, not '%s'",
-                             value);
-            block = v;
-        } else if (arg[0] == '-' && arg[1]) {
-            return usage("unknown option '%s'", arg);
-        } else if (!sweep_path) {
-            sweep_path = arg;
         } else {
-            return usage("one sweep file at most (a second one: '%s')", arg);
+            if (!mc_cli_parse_u64(value, &v) || v > (UINT64_C(1) << 24) - 2)
+                return mc_cli_usage_error(
+                    &mc_cli_check, "--block needs a seed block number from 0 to 2^24 - 2, not '%s'",
+                    value);
+            block = v;
         }
     }
     if (!bounds_path)
-        return usage("--bounds FILE is required");
+        return mc_cli_usage_error(&mc_cli_check, "--bounds FILE is required");
 
     mc_error err = {{0}};
     mc_bounds bounds;

@@ -128,13 +128,39 @@ static void list_scenes(FILE *out)
         fprintf(out, "  %s\n", *s);
 }
 
+static const mc_cli_option list_options[] = {{NULL, NULL, NULL, NULL, 0}};
+
+const mc_cli_command mc_cli_list = {
+    .name = "list",
+    .operands = "[estimators|integrands|scenes|warps|all]",
+    .summary = "Print what exists and its parameters (key, type, default, meaning): the "
+               "estimators, the integrand families with the estimators that apply to each, the "
+               "built-in scenes, or the sampling warps; with no topic all of them and the "
+               "estimator-by-integrand applicability matrix with the reason for each gap.",
+    .options = list_options,
+    .run = mc_cmd_list,
+};
+
+static const char *const topics[] = {"estimators", "integrands", "scenes", "warps", "all"};
+
 int mc_cmd_list(int argc, char **argv)
 {
-    const char *what = argc > 1 ? argv[1] : "all";
-    if (argc > 2) {
-        fprintf(stderr, "mcvar list: one topic at most (estimators, integrands, scenes, warps)\n");
-        return 2;
+    const char *what = NULL;
+    for (int i = 1; i < argc; i++) {
+        const mc_cli_option *o;
+        const char *value;
+        mc_cli_arg kind = mc_cli_next(&mc_cli_list, argc, argv, &i, &o, &value);
+        if (kind == MC_CLI_HELP)
+            return 0;
+        if (kind == MC_CLI_ERROR)
+            return MC_EUSAGE;
+        if (what)
+            return mc_cli_usage_error(&mc_cli_list, "one topic at most ('%s' and '%s')", what,
+                                      value);
+        what = value;
     }
+    if (!what)
+        what = "all";
     if (!strcmp(what, "estimators"))
         list_estimators(stdout);
     else if (!strcmp(what, "integrands"))
@@ -154,9 +180,11 @@ int mc_cmd_list(int argc, char **argv)
         printf("\n");
         mc_list_warps(stdout);
     } else {
-        fprintf(stderr, "mcvar list: unknown topic '%s' (estimators, integrands, scenes, warps)\n",
-                what);
-        return 2;
+        const char *near = mc_cli_nearest(what, topics, sizeof topics / sizeof *topics);
+        if (near)
+            return mc_cli_usage_error(&mc_cli_list, "unknown topic '%s'; did you mean '%s'?",
+                                      what, near);
+        return mc_cli_usage_error(&mc_cli_list, "unknown topic '%s'", what);
     }
     return 0;
 }

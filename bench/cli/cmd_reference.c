@@ -21,31 +21,58 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
+#include "bench/cli/cli.h"
 #include "bench/harness/image.h"
 #include "integrands/pixel/pixel.h"
 #include "reports/exr.h"
 
-enum { REFERENCE_SEED = 271828182 };
+#define REFERENCE_ESTIMATOR "mis"
+#define REFERENCE_SAMPLES 4096
+#define REFERENCE_REPLICATES 16
+#define REFERENCE_SEED 271828182
 
-static const char reference_usage[] = "usage: mcvar reference SCENE [--spp N] [-m M] [-e SPEC] "
-                                      "[-s SEED] [-t THREADS] [-o FILE.exr]";
+static const mc_cli_option reference_options[] = {
+    {"--spp", "N", MC_CLI_STR(REFERENCE_SAMPLES),
+     "samples per pixel and channel in all, split into M replicates of N / M (rounded "
+     "down); at least M", 0},
+    {"-m", "M", MC_CLI_STR(REFERENCE_REPLICATES),
+     "replicates, whose spread gives each pixel's standard error; 2 to 1e6", 0},
+    {"-e", "SPEC", REFERENCE_ESTIMATOR, "the estimator; mcvar list estimators shows them", 0},
+    {"-s", "SEED", MC_CLI_STR(REFERENCE_SEED),
+     "the base seed; the default differs from render's so that a reference and the renders "
+     "it judges are independent", 0},
+    {"-t", "THREADS", "the processor count", "worker threads, 1 to 1024", 0},
+    {"-o", "FILE.exr", "NAME.ref.exr in the current folder",
+     "the output image; its folder is made with its parents if missing", 0},
+    {NULL, NULL, NULL, NULL, 0},
+};
+
+const mc_cli_command mc_cli_reference = {
+    .name = "reference",
+    .operands = "SCENE",
+    .summary = "Render a converged reference of SCENE with its per-pixel standard error, for "
+               "the bias of render and sweep where no analytic value exists.",
+    .options = reference_options,
+    .details = "Writes FILE.exr with FLOAT channels R, G, B (the mean of the M replicates) "
+               "and stderr.R, stderr.G, stderr.B (S / sqrt(M)); pixels where Lambert's formula "
+               "applies are exact, with standard error 0. Use it with mcvar render "
+               "--reference FILE.exr, or put it at $MCVAR_REFERENCE_DIR/NAME.ref.exr, where "
+               "every pixel integrand of scene NAME finds it.",
+    .run = mc_cmd_reference,
+};
 
 int mc_cmd_reference(int argc, char **argv)
 {
-    mc_render_options opt = {.estimator = "mis", .replicates = 16, .seed = REFERENCE_SEED,
-                             .spp = 4096, .analytic = true};
+    mc_render_options opt = {.estimator = REFERENCE_ESTIMATOR, .replicates = REFERENCE_REPLICATES,
+                             .seed = REFERENCE_SEED, .spp = REFERENCE_SAMPLES, .analytic = true};
     const char *out = NULL;
-    int rc = mc_render_parse_common("reference", argc, argv, &opt, &out, NULL, NULL);
-    if (rc) {
-        fprintf(stderr, "%s\n", reference_usage);
-        return rc;
-    }
+    int rc = mc_render_parse_common(&mc_cli_reference, argc, argv, &opt, &out);
+    if (rc)
+        return rc < 0 ? 0 : rc;
     if (opt.spp < opt.replicates) {
-        fprintf(stderr, "mcvar reference: --spp %llu is fewer than the %llu replicates\n%s\n",
-                (unsigned long long)opt.spp, (unsigned long long)opt.replicates, reference_usage);
-        return MC_EUSAGE;
+        return mc_cli_usage_error(&mc_cli_reference, "--spp %llu is fewer than the %llu replicates",
+                                  (unsigned long long)opt.spp, (unsigned long long)opt.replicates);
     }
     uint64_t total = opt.spp;
     opt.spp = total / opt.replicates;
@@ -67,19 +94,11 @@ int mc_cmd_reference(int argc, char **argv)
         free(path);
         return MC_EUSAGE;
     }
-    char *slash = strrchr(out, '/');
-    if (slash) {
-        char *folder = strndup(out, (size_t)(slash - out) + (slash == out));
-        struct stat st;
-        bool ok = stat(folder, &st) == 0 && S_ISDIR(st.st_mode);
-        if (!ok)
-            fprintf(stderr, "mcvar reference: %s: no such folder for %s\n", folder, out);
-        free(folder);
-        if (!ok) {
-            free(name);
-            free(path);
-            return MC_EIO;
-        }
+    if (mc_cli_ensure_parent_dir(out, &err)) {
+        fprintf(stderr, "mcvar reference: %s\n", err.msg);
+        free(name);
+        free(path);
+        return MC_EIO;
     }
     mc_render_result r;
     mc_status s = mc_render_image(&opt, &r, &err);

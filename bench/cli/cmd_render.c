@@ -18,10 +18,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "bench/cli/cli.h"
 #include "core/stats.h"
 #include "estimators/estimator.h"
@@ -158,96 +154,102 @@ static mc_status write_csv(const char *path, const mc_row *row, const mc_render_
     return s;
 }
 
-static const char render_usage[] = "usage: mcvar render SCENE [-e SPEC] [--spp N] [-m M] "
-                                   "[-s SEED] [-t THREADS] [-o DIR] [--reference FILE.exr]";
-
-int mc_render_parse_common(const char *cmd, int argc, char **argv, mc_render_options *opt,
-                           const char **out, const char *const *extra_flags, const char **extra_values)
+int mc_render_parse_common(const mc_cli_command *cmd, int argc, char **argv,
+                           mc_render_options *opt, const char **out)
 {
-    int threads = 1;
-#ifdef _OPENMP
-    threads = omp_get_num_procs();
-#endif
-    opt->threads = threads;
+    opt->threads = mc_cli_default_threads();
     for (int i = 1; i < argc; i++) {
-        const char *arg = argv[i];
-        if (arg[0] != '-') {
-            if (opt->scene) {
-                fprintf(stderr, "mcvar %s: one scene only ('%s' and '%s')\n", cmd, opt->scene, arg);
-                return MC_EUSAGE;
-            }
-            opt->scene = arg;
-            continue;
-        }
-        if (i + 1 >= argc) {
-            fprintf(stderr, "mcvar %s: option '%s' needs a value\n", cmd, arg);
+        const mc_cli_option *o;
+        const char *value;
+        mc_cli_arg kind = mc_cli_next(cmd, argc, argv, &i, &o, &value);
+        if (kind == MC_CLI_HELP)
+            return -1;
+        if (kind == MC_CLI_ERROR)
             return MC_EUSAGE;
-        }
-        const char *value = argv[++i];
         uint64_t v;
-        if (!strcmp(arg, "-e")) {
+        if (kind == MC_CLI_OPERAND) {
+            if (opt->scene)
+                return mc_cli_usage_error(cmd, "one scene only ('%s' and '%s')", opt->scene,
+                                          value);
+            opt->scene = value;
+        } else if (!strcmp(o->name, "-e")) {
             opt->estimator = value;
-        } else if (!strcmp(arg, "--spp")) {
-            if (!mc_cli_parse_u64(value, &v) || v < 1 || v > ((uint64_t)1 << 40)) {
-                fprintf(stderr, "mcvar %s: --spp needs a whole number of samples >= 1, not '%s'\n",
-                        cmd, value);
-                return MC_EUSAGE;
-            }
+        } else if (!strcmp(o->name, "--spp")) {
+            if (!mc_cli_parse_u64(value, &v) || v < 1 || v > ((uint64_t)1 << 40))
+                return mc_cli_usage_error(
+                    cmd, "--spp needs a whole number of samples from 1 to 2^40, not '%s'", value);
             opt->spp = v;
-        } else if (!strcmp(arg, "-m")) {
-            if (!mc_cli_parse_u64(value, &v) || v < 2 || v > 1000000) {
-                fprintf(stderr, "mcvar %s: -m needs a whole number of replicates from 2 to 1e6, "
-                                "not '%s'\n", cmd, value);
-                return MC_EUSAGE;
-            }
+        } else if (!strcmp(o->name, "-m")) {
+            if (!mc_cli_parse_u64(value, &v) || v < 2 || v > 1000000)
+                return mc_cli_usage_error(
+                    cmd, "-m needs a whole number of replicates from 2 to 1e6, not '%s'", value);
             opt->replicates = v;
-        } else if (!strcmp(arg, "-s")) {
-            if (!mc_cli_parse_u64(value, &v)) {
-                fprintf(stderr, "mcvar %s: -s needs a whole number seed, not '%s'\n", cmd, value);
-                return MC_EUSAGE;
-            }
+        } else if (!strcmp(o->name, "-s")) {
+            if (!mc_cli_parse_u64(value, &v))
+                return mc_cli_usage_error(cmd, "-s needs a whole number seed, not '%s'", value);
             opt->seed = v;
-        } else if (!strcmp(arg, "-t")) {
-            if (!mc_cli_parse_u64(value, &v) || v < 1 || v > 1024) {
-                fprintf(stderr, "mcvar %s: -t needs a thread count from 1 to 1024, not '%s'\n",
-                        cmd, value);
-                return MC_EUSAGE;
-            }
+        } else if (!strcmp(o->name, "-t")) {
+            if (!mc_cli_parse_u64(value, &v) || v < 1 || v > 1024)
+                return mc_cli_usage_error(cmd, "-t needs a thread count from 1 to 1024, not '%s'",
+                                          value);
             opt->threads = (int)v;
-        } else if (!strcmp(arg, "-o")) {
+        } else if (!strcmp(o->name, "-o")) {
             *out = value;
         } else {
-            bool known = false;
-            for (int k = 0; extra_flags && extra_flags[k]; k++)
-                if (!strcmp(arg, extra_flags[k])) {
-                    extra_values[k] = value;
-                    known = true;
-                }
-            if (!known) {
-                fprintf(stderr, "mcvar %s: unknown option '%s'\n", cmd, arg);
-                return MC_EUSAGE;
-            }
+            opt->reference_exr = value;
         }
     }
-    if (!opt->scene) {
-        fprintf(stderr, "mcvar %s: which scene? (mcvar list scenes)\n", cmd);
-        return MC_EUSAGE;
-    }
+    if (!opt->scene)
+        return mc_cli_usage_error(cmd, "which scene? (mcvar list scenes, or a .pbrt file)");
     return MC_OK;
 }
 
+#define RENDER_ESTIMATOR "mis"
+#define RENDER_REPLICATES 4
+#define RENDER_SEED 1
+#define RENDER_DIR "mcvar-out"
+
+static const mc_cli_option render_options[] = {
+    {"-e", "SPEC", RENDER_ESTIMATOR,
+     "the estimator of every pixel and channel (mcvar list estimators); mis is the balance "
+     "heuristic over light and BRDF sampling", 0},
+    {"--spp", "N", "the scene's Sampler pixelsamples", "samples per pixel and channel in one "
+     "estimate, 1 to 2^40", 0},
+    {"-m", "M", MC_CLI_STR(RENDER_REPLICATES),
+     "replicates: independent images whose spread gives each pixel's variance; 2 to 1e6", 0},
+    {"-s", "SEED", MC_CLI_STR(RENDER_SEED), "the base seed", 0},
+    {"-t", "THREADS", "the processor count",
+     "worker threads, 1 to 1024; the image is the same for any count", 0},
+    {"-o", "DIR", RENDER_DIR, "the output folder, made with its parents if missing", 0},
+    {"--reference", "FILE.exr", "analytic pixels where they exist, else $MCVAR_REFERENCE_DIR/NAME.ref.exr",
+     "a reference image (mcvar reference) to compute bias, relerr and mse against", 0},
+    {NULL, NULL, NULL, NULL, 0},
+};
+
+const mc_cli_command mc_cli_render = {
+    .name = "render",
+    .operands = "SCENE",
+    .summary = "Render SCENE (a built-in name from mcvar list scenes, or a pbrt-v4 file) with "
+               "one estimator, each pixel and channel a cell of M replicates.",
+    .options = render_options,
+    .details = "Writes DIR/NAME.exr (FLOAT channels R, G, B: the mean; variance.R/G/B: the "
+               "variance of one estimate; where a reference exists bias.R/G/B and "
+               "relerr.R/G/B), DIR/NAME.png (a preview: the mean clamped to [0, 1], sRGB) and "
+               "DIR/render.csv (one row per image, replaced when the same image is rendered "
+               "again: the sweep.csv columns averaged over pixels and channels, then width, "
+               "height, mse, rel_mse, rays_per_second, dims_per_sample, rays_per_sample). The "
+               "last line on stdout names the files written.",
+    .run = mc_cmd_render,
+};
+
 int mc_cmd_render(int argc, char **argv)
 {
-    mc_render_options opt = {.estimator = "mis", .replicates = 4, .seed = 1};
-    const char *dir = "mcvar-out";
-    static const char *const flags[] = {"--reference", NULL};
-    const char *values[1] = {NULL};
-    int rc = mc_render_parse_common("render", argc, argv, &opt, &dir, flags, values);
-    if (rc) {
-        fprintf(stderr, "%s\n", render_usage);
-        return rc;
-    }
-    opt.reference_exr = values[0];
+    mc_render_options opt = {.estimator = RENDER_ESTIMATOR, .replicates = RENDER_REPLICATES,
+                             .seed = RENDER_SEED};
+    const char *dir = RENDER_DIR;
+    int rc = mc_render_parse_common(&mc_cli_render, argc, argv, &opt, &dir);
+    if (rc)
+        return rc < 0 ? 0 : rc;
     mc_error err;
     const mc_pixel_scene *ps;
     if (mc_pixel_scene_get(opt.scene, &ps, &err)) {

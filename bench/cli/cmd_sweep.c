@@ -13,16 +13,11 @@
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 #include "bench/harness/driver.h"
 #include "bench/cli/cli.h"
@@ -52,70 +47,96 @@ static void sweep_args_free(sweep_args *a)
     free(a->ns);
 }
 
-__attribute__((format(printf, 1, 2))) static int usage_error(const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    fprintf(stderr, "mcvar sweep: ");
-    vfprintf(stderr, fmt, ap);
-    va_end(ap);
-    fprintf(stderr, "\n(usage: mcvar sweep [-i SPEC]... [-e SPEC]... [-n LIST|A..B] [-m M] "
-                    "[-s SEED] [-t THREADS] [-o DIR] [--quick] | --resume DIR)\n");
-    return MC_EUSAGE;
-}
+#define SWEEP_REPLICATES 64
+#define SWEEP_SEED 1
+#define SWEEP_DIR "mcvar-out"
+#define SWEEP_N "16..65536"
+#define SWEEP_QUICK_N "64,256,1024"
 
-/* Parse argv (after "sweep") into a; resume_dir gets --resume's folder. */
+static const mc_cli_option sweep_options[] = {
+    {"-i", "SPEC", "the built-in suite; with --quick the quick suite",
+     "an integrand (mcvar list integrands); repeat for several", MC_CLI_REPEAT},
+    {"-e", "SPEC", "every default estimator, each where it applies",
+     "an estimator (mcvar list estimators); repeat for several; a pair that does not apply "
+     "is named on stderr and skipped", MC_CLI_REPEAT},
+    {"-n", "LIST|A..B", SWEEP_N "; with --quick " SWEEP_QUICK_N,
+     "samples per estimate: a list such as 16,64,256, or a range A..B, which runs A, 2A, 4A, "
+     "... while at most B (10..100 runs 10, 20, 40, 80); each n from 1 to 2^30", 0},
+    {"-m", "M", MC_CLI_STR(SWEEP_REPLICATES),
+     "replicates per cell: independent estimates whose spread gives the variance; 2 to 1e8", 0},
+    {"-s", "SEED", MC_CLI_STR(SWEEP_SEED),
+     "the base seed; every cell's random streams derive from it and the cell's own key", 0},
+    {"-t", "THREADS", "the processor count",
+     "worker threads, 1 to 1024; the CSV is the same for any count, timing columns aside", 0},
+    {"-o", "DIR", SWEEP_DIR, "the output folder, made with its parents if missing", 0},
+    {"--quick", NULL, NULL, "the small suite CI uses, at n = " SWEEP_QUICK_N, 0},
+    {"--resume", "DIR", NULL,
+     "finish the interrupted sweep in DIR with its own arguments (given alone)", 0},
+    {NULL, NULL, NULL, NULL, 0},
+};
+
+const mc_cli_command mc_cli_sweep = {
+    .name = "sweep",
+    .summary = "Run every (integrand, estimator, n) cell M times and write DIR/sweep.csv "
+               "(one row per cell: bias, variance and its interval, time per sample, "
+               "efficiency), DIR/report.md and the charts in DIR/plots/.",
+    .options = sweep_options,
+    .details = "Each finished cell is also appended to DIR/sweep.journal and the arguments kept "
+               "in DIR/sweep.args, so an interrupted sweep (Ctrl-C, a kill) loses nothing: "
+               "mcvar sweep --resume DIR runs only the missing cells and writes the sweep.csv "
+               "an uninterrupted run writes. On a terminal a progress line with an ETA goes to "
+               "stderr. The last line on stdout names the files written.",
+    .run = mc_cmd_sweep,
+};
+
+/* Parse argv (after "sweep") into a; resume_dir gets --resume's folder.
+ * Returns 0, MC_EUSAGE, or -1 after printing the help. */
 static int parse_sweep_args(int argc, char **argv, sweep_args *a, const char **resume_dir)
 {
     memset(a, 0, sizeof *a);
-    a->replicates = 64;
-    a->seed = 1;
-    a->dir = "mcvar-out";
-#ifdef _OPENMP
-    a->threads = omp_get_num_procs();
-#else
-    a->threads = 1;
-#endif
+    a->replicates = SWEEP_REPLICATES;
+    a->seed = SWEEP_SEED;
+    a->dir = SWEEP_DIR;
+    a->threads = mc_cli_default_threads();
     const char *n_text = NULL;
-    bool m_given = false;
     for (int i = 1; i < argc; i++) {
-        const char *arg = argv[i];
-        bool has_value = i + 1 < argc;
-        if (!strcmp(arg, "--quick")) {
-            a->quick = true;
-            continue;
-        }
-        if (!strcmp(arg, "-h") || !strcmp(arg, "--help"))
-            return usage_error("help");
-        if (strcmp(arg, "-i") && strcmp(arg, "-e") && strcmp(arg, "-n") && strcmp(arg, "-m") &&
-            strcmp(arg, "-s") && strcmp(arg, "-t") && strcmp(arg, "-o") && strcmp(arg, "--resume"))
-            return usage_error("unknown option '%s'", arg);
-        if (!has_value)
-            return usage_error("option '%s' needs a value", arg);
-        const char *value = argv[++i];
+        const mc_cli_option *o;
+        const char *value;
+        mc_cli_arg kind = mc_cli_next(&mc_cli_sweep, argc, argv, &i, &o, &value);
+        if (kind == MC_CLI_HELP)
+            return -1;
+        if (kind == MC_CLI_ERROR)
+            return MC_EUSAGE;
+        if (kind == MC_CLI_OPERAND)
+            return mc_cli_usage_error(&mc_cli_sweep, "unexpected argument '%s'", value);
         uint64_t v;
-        if (!strcmp(arg, "-i")) {
+        if (!strcmp(o->name, "--quick")) {
+            a->quick = true;
+        } else if (!strcmp(o->name, "-i")) {
             a->integrands = realloc(a->integrands, (a->n_integrands + 1) * sizeof(char *));
             a->integrands[a->n_integrands++] = value;
-        } else if (!strcmp(arg, "-e")) {
+        } else if (!strcmp(o->name, "-e")) {
             a->estimators = realloc(a->estimators, (a->n_estimators + 1) * sizeof(char *));
             a->estimators[a->n_estimators++] = value;
-        } else if (!strcmp(arg, "-n")) {
+        } else if (!strcmp(o->name, "-n")) {
             n_text = value;
-        } else if (!strcmp(arg, "-m")) {
+        } else if (!strcmp(o->name, "-m")) {
             if (!mc_cli_parse_u64(value, &v) || v < 2 || v > 100000000)
-                return usage_error("-m needs a whole number of replicates from 2 to 1e8, not '%s'", value);
+                return mc_cli_usage_error(
+                    &mc_cli_sweep, "-m needs a whole number of replicates from 2 to 1e8, not '%s'",
+                    value);
             a->replicates = v;
-            m_given = true;
-        } else if (!strcmp(arg, "-s")) {
+        } else if (!strcmp(o->name, "-s")) {
             if (!mc_cli_parse_u64(value, &v))
-                return usage_error("-s needs a whole number seed, not '%s'", value);
+                return mc_cli_usage_error(&mc_cli_sweep, "-s needs a whole number seed, not '%s'",
+                                          value);
             a->seed = v;
-        } else if (!strcmp(arg, "-t")) {
+        } else if (!strcmp(o->name, "-t")) {
             if (!mc_cli_parse_u64(value, &v) || v < 1 || v > 1024)
-                return usage_error("-t needs a thread count from 1 to 1024, not '%s'", value);
+                return mc_cli_usage_error(
+                    &mc_cli_sweep, "-t needs a thread count from 1 to 1024, not '%s'", value);
             a->threads = (int)v;
-        } else if (!strcmp(arg, "-o")) {
+        } else if (!strcmp(o->name, "-o")) {
             a->dir = value;
         } else {
             *resume_dir = value;
@@ -135,9 +156,7 @@ static int parse_sweep_args(int argc, char **argv, sweep_args *a, const char **r
             a->estimators[a->n_estimators++] = *e;
         }
     if (!n_text)
-        n_text = a->quick ? "64,256,1024" : "16..65536";
-    if (a->quick && !m_given)
-        a->replicates = 64;
+        n_text = a->quick ? SWEEP_QUICK_N : SWEEP_N;
     mc_error err;
     if (mc_cli_parse_n_list(n_text, &a->ns, &a->n_ns, &err)) {
         fprintf(stderr, "mcvar sweep: -n: %s\n", err.msg);
@@ -421,6 +440,7 @@ static int run_sweep(int argc, char **argv, const sweep_args *a, bool resuming)
     journal = NULL;
     remove(journal_path);
     remove(args_path);
+    printf("wrote %s (%zu cells), %s/report.md, %s/plots/\n", csv_path, n_rows, a->dir, a->dir);
 
 cleanup:
     interrupted_dir_set = 0;
@@ -452,6 +472,10 @@ int mc_cmd_sweep(int argc, char **argv)
     sweep_args a;
     const char *resume_dir = NULL;
     int status = parse_sweep_args(argc, argv, &a, &resume_dir);
+    if (status < 0) {
+        sweep_args_free(&a);
+        return 0;
+    }
     if (status || !resume_dir) {
         if (!status)
             status = run_sweep(argc, argv, &a, false);
@@ -460,7 +484,8 @@ int mc_cmd_sweep(int argc, char **argv)
     }
     if (argc != 3) {
         sweep_args_free(&a);
-        return usage_error("--resume DIR takes no other options: it reruns the sweep's own");
+        return mc_cli_usage_error(&mc_cli_sweep,
+                                  "--resume DIR takes no other options: it reruns the sweep's own");
     }
     sweep_args_free(&a);
     mc_error err;

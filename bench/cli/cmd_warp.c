@@ -12,7 +12,6 @@
 #include "bench/cli/commands.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -23,8 +22,31 @@
 #include "reports/csv.h"
 #include "reports/png.h"
 
-static const char usage_line[] =
-    "usage: mcvar warp SPEC [-n N] [-s SEED] [--samples FILE.csv] [--image FILE.png]\n";
+#define WARP_SAMPLES 1000000
+#define WARP_SEED 1
+
+static const mc_cli_option warp_options[] = {
+    {"-n", "N", MC_CLI_STR(WARP_SAMPLES), "samples to draw, 1 to 2^36", 0},
+    {"-s", "SEED", MC_CLI_STR(WARP_SEED), "the seed of the sample stream", 0},
+    {"--samples", "FILE.csv", NULL,
+     "also write every sample: x,y,z,pdf (directions and 3-D points) or x,y,pdf (2-D), the "
+     "pdf being the one the sampler returned", 0},
+    {"--image", "FILE.png", NULL,
+     "also write the sample histogram, the integrated pdf and their standardized difference "
+     "side by side on the warp's 2-D chart", 0},
+    {NULL, NULL, NULL, NULL, 0},
+};
+
+const mc_cli_command mc_cli_warp = {
+    .name = "warp",
+    .operands = "SPEC",
+    .summary = "Draw N samples from one sampling warp (mcvar list warps), bin them on the "
+               "warp's chart (51 x 101 cells) and print the pooled chi-square test of the "
+               "histogram against the pdf integrated over each cell, with the pdf's integral "
+               "and its largest disagreement with the pdf the sampler returned.",
+    .options = warp_options,
+    .run = mc_cmd_warp,
+};
 
 enum { CELL_PIXELS = 4, PANEL_GAP = 6, QUADRATURE_ORDER = 4 };
 static const uint64_t max_samples = UINT64_C(1) << 36;
@@ -133,54 +155,39 @@ static mc_status write_image(const char *path, const double *observed, const dou
     return s;
 }
 
-__attribute__((format(printf, 1, 2))) static int usage_error(const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    fprintf(stderr, "mcvar warp: ");
-    vfprintf(stderr, fmt, ap);
-    fprintf(stderr, "\n");
-    va_end(ap);
-    return 2;
-}
-
 int mc_cmd_warp(int argc, char **argv)
 {
     const char *spec_text = NULL, *samples_path = NULL, *image_path = NULL;
-    uint64_t n = 1000000, seed = 1;
+    uint64_t n = WARP_SAMPLES, seed = WARP_SEED;
     for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            fputs(usage_line, stdout);
+        const mc_cli_option *o;
+        const char *v;
+        mc_cli_arg kind = mc_cli_next(&mc_cli_warp, argc, argv, &i, &o, &v);
+        if (kind == MC_CLI_HELP)
             return 0;
-        }
-        bool takes_value = !strcmp(a, "-n") || !strcmp(a, "-s") || !strcmp(a, "--samples") ||
-                           !strcmp(a, "--image");
-        if (takes_value) {
-            if (i + 1 >= argc)
-                return usage_error("option %s needs a value", a);
-            const char *v = argv[++i];
-            if (!strcmp(a, "-n")) {
-                if (!mc_cli_parse_u64(v, &n) || n < 1 || n > max_samples)
-                    return usage_error("-n '%s' must be a whole number of samples, 1 to 2^36", v);
-            } else if (!strcmp(a, "-s")) {
-                if (!mc_cli_parse_u64(v, &seed))
-                    return usage_error("-s '%s' must be a whole number (the seed)", v);
-            } else if (!strcmp(a, "--samples")) {
-                samples_path = v;
-            } else {
-                image_path = v;
-            }
-        } else if (a[0] == '-' && a[1]) {
-            return usage_error("unknown option '%s' (options: -n, -s, --samples, --image)", a);
-        } else if (spec_text) {
-            return usage_error("one SPEC only, not '%s' and '%s'", spec_text, a);
+        if (kind == MC_CLI_ERROR)
+            return MC_EUSAGE;
+        if (kind == MC_CLI_OPERAND) {
+            if (spec_text)
+                return mc_cli_usage_error(&mc_cli_warp, "one SPEC only, not '%s' and '%s'",
+                                          spec_text, v);
+            spec_text = v;
+        } else if (!strcmp(o->name, "-n")) {
+            if (!mc_cli_parse_u64(v, &n) || n < 1 || n > max_samples)
+                return mc_cli_usage_error(
+                    &mc_cli_warp, "-n '%s' must be a whole number of samples, 1 to 2^36", v);
+        } else if (!strcmp(o->name, "-s")) {
+            if (!mc_cli_parse_u64(v, &seed))
+                return mc_cli_usage_error(&mc_cli_warp, "-s '%s' must be a whole number (the seed)",
+                                          v);
+        } else if (!strcmp(o->name, "--samples")) {
+            samples_path = v;
         } else {
-            spec_text = a;
+            image_path = v;
         }
     }
     if (!spec_text)
-        return usage_error("missing SPEC (`mcvar list warps` lists them)");
+        return mc_cli_usage_error(&mc_cli_warp, "missing SPEC (`mcvar list warps` lists them)");
 
     mc_warp w;
     mc_error err;

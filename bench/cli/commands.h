@@ -7,6 +7,7 @@
 
 #include <stdio.h>
 
+#include "bench/cli/cli.h"
 #include "bench/harness/image.h"
 
 int mc_cmd_sweep(int argc, char **argv);
@@ -18,15 +19,18 @@ int mc_cmd_render(int argc, char **argv);
 int mc_cmd_reference(int argc, char **argv);
 int mc_cmd_info(int argc, char **argv);
 
+/* Each command's options, help and entry point (cli.h), in its own file. */
+extern const mc_cli_command mc_cli_sweep, mc_cli_list, mc_cli_warp, mc_cli_check, mc_cli_bounds,
+    mc_cli_render, mc_cli_reference, mc_cli_info;
+
 /* `mcvar list warps`: every warp with its parameters (bench/cli/cmd_warp.c). */
 void mc_list_warps(FILE *out);
 
-/* `render` and `reference` (bench/cli/cmd_render.c): parse SCENE -e --spp
- * -m -s -t -o and the extra flags of a command (a NULL-terminated list; their
- * values land in extra_values). Prints what is
- * wrong and returns MC_EUSAGE. */
-int mc_render_parse_common(const char *cmd, int argc, char **argv, mc_render_options *opt,
-                           const char **out, const char *const *extra_flags,
-                           const char **extra_values);
+/* `render` and `reference` (bench/cli/cmd_render.c): parse SCENE and the
+ * options of cmd's table (-e --spp -m -s -t -o, and --reference into
+ * opt->reference_exr). Returns 0; -1 after printing the help; or MC_EUSAGE
+ * after printing what is wrong. */
+int mc_render_parse_common(const mc_cli_command *cmd, int argc, char **argv,
+                           mc_render_options *opt, const char **out);
 
 #endif

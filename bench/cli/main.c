@@ -1,51 +1,143 @@
-/* main.c: the `mcvar` command: dispatch to the subcommands (commands.h). */
+/* main.c: the `mcvar` command: the top-level help and version, the folders of
+ * the built-in scenes, and dispatch to the subcommands (commands.h), each of
+ * which describes its own options (cli.h). */
+#include <limits.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
+
+#include <OpenEXRConfig.h>
+#include <embree3/rtcore_config.h>
+#include <gsl/gsl_version.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "bench/cli/commands.h"
+#include "integrands/pixel/scenes_dir.h"
 
-typedef struct command {
-    const char *name;
-    int (*run)(int argc, char **argv);
-    const char *usage;
-} command;
+/* MC_HAVE_MPI: defined by a build with MPI; absent, mcvar runs in one process. */
 
-static const command commands[] = {
-    {"sweep", mc_cmd_sweep,
-     "sweep [-i SPEC]... [-e SPEC]... [-n LIST|A..B] [-m M] [-s SEED] [-t THREADS] [-o DIR] "
-     "[--quick] | --resume DIR"},
-    {"list", mc_cmd_list, "list [estimators|integrands|scenes|warps]"},
-    {"warp", mc_cmd_warp, "warp SPEC -n N [-s SEED] [--samples FILE.csv] [--image FILE.png]"},
-    {"render", mc_cmd_render, "render SCENE [-e SPEC] [--spp N] [-m M] [-s SEED] [-t THREADS] [-o DIR]"},
-    {"reference", mc_cmd_reference, "reference SCENE [--spp N] -o FILE.exr"},
-    {"info", mc_cmd_info, "info SCENE"},
-    {"check", mc_cmd_check, "check --bounds FILE [SWEEP.csv]"},
-    {"bounds", mc_cmd_bounds, "bounds SWEEP.csv --headroom X -o FILE"},
-    {NULL, NULL, NULL},
+static const mc_cli_command *const commands[] = {
+    &mc_cli_sweep, &mc_cli_list,  &mc_cli_warp,  &mc_cli_render,
+    &mc_cli_reference, &mc_cli_info, &mc_cli_check, &mc_cli_bounds,
 };
+enum { N_COMMANDS = sizeof commands / sizeof *commands };
 
-static void usage(FILE *out)
+static void print_version(void)
 {
-    fprintf(out, "usage: mcvar COMMAND ...\n");
-    for (const command *c = commands; c->name; c++)
-        fprintf(out, "  mcvar %s\n", c->usage);
-    fprintf(out, "exit codes: 0 ok, 1 a check failed, 2 usage or input error, 3 I/O or runtime failure\n");
+    printf("mcvar %s\n", MC_VERSION);
+    printf("Embree %s\n", RTC_VERSION_STRING);
+    printf("OpenEXR %s\n", OPENEXR_VERSION_STRING);
+    printf("GSL %s\n", GSL_VERSION);
+#ifdef _OPENMP
+    printf("OpenMP yes (_OPENMP %d, %d processors)\n", _OPENMP, omp_get_num_procs());
+#else
+    printf("OpenMP no\n");
+#endif
+#ifdef MC_HAVE_MPI
+    printf("MPI yes\n");
+#else
+    printf("MPI no\n");
+#endif
+}
+
+static void print_usage(FILE *out)
+{
+    fputs("usage: mcvar COMMAND [OPTION]... [OPERAND]...\n"
+          "       mcvar COMMAND --help     (or: mcvar help COMMAND)\n"
+          "       mcvar --help | --version\n\ncommands:\n", out);
+    for (size_t k = 0; k < N_COMMANDS; k++) {
+        fputs("  ", out);
+        mc_cli_print_synopsis(out, commands[k], 2);
+        fputc('\n', out);
+    }
+    fputs("\n  -h, --help, help          print this help on stdout and exit 0\n"
+          "  -V, --version, version    print the versions of mcvar, Embree, OpenEXR and GSL,\n"
+          "                            and whether OpenMP and MPI are built in\n"
+          "\nA SPEC is NAME or NAME:key=value,key=value (vectors in brackets, e.g.\n"
+          "genz-gaussian:d=2,a=[5,2]); mcvar list shows every name and key. An n range\n"
+          "A..B runs A, 2A, 4A, ... while at most B (10..100 runs 10, 20, 40, 80).\n"
+          "Exit codes: 0 ok, 1 a check failed, 2 usage or input error, 3 I/O or runtime\n"
+          "failure. Environment: MCVAR_SCENES_DIR (a folder searched first for the built-in\n"
+          "scenes), MCVAR_REFERENCE_DIR (NAME.ref.exr reference images). See mcvar(1).\n",
+          out);
+}
+
+/* dir/rel into buf, or nothing when it does not fit. */
+static void add_dir(const char **dirs, size_t *count, char *buf, size_t size, const char *dir,
+                    const char *rel)
+{
+    int len = rel[0] == '/' ? snprintf(buf, size, "%s", rel)
+                            : snprintf(buf, size, "%s/%s", dir, rel);
+    if (len > 0 && (size_t)len < size)
+        dirs[(*count)++] = buf;
+}
+
+/* The built-in scenes beside this executable: an install's
+ * BINDIR/../share/mcvar/scenes (wherever the install was moved), then the
+ * build tree's copy; $MCVAR_SCENES_DIR comes before both (scenes_dir.h). */
+static mc_status set_scene_dirs(mc_error *err)
+{
+    char exe[PATH_MAX];
+    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (len <= 0)
+        return MC_OK;
+    exe[len] = '\0';
+    char *slash = strrchr(exe, '/');
+    if (!slash)
+        return MC_OK;
+    *slash = '\0';
+    static char installed[PATH_MAX], build[PATH_MAX];
+    const char *dirs[2];
+    size_t count = 0;
+    add_dir(dirs, &count, installed, sizeof installed, exe, MC_SCENES_FROM_BINDIR);
+    add_dir(dirs, &count, build, sizeof build, exe, MC_SCENES_FROM_BUILD_DIR);
+    return mc_pixel_set_scene_dirs(dirs, count, err);
 }
 
 int main(int argc, char **argv)
 {
     if (argc < 2) {
-        usage(stderr);
-        return 2;
+        print_usage(stderr);
+        return MC_EUSAGE;
     }
-    if (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
-        usage(stdout);
+    const char *name = argv[1];
+    if (!strcmp(name, "-h") || !strcmp(name, "--help") || !strcmp(name, "help")) {
+        if (argc > 2) {
+            for (size_t k = 0; k < N_COMMANDS; k++)
+                if (!strcmp(argv[2], commands[k]->name)) {
+                    mc_cli_print_help(stdout, commands[k]);
+                    return 0;
+                }
+            fprintf(stderr, "mcvar help: unknown command '%s'\n", argv[2]);
+            return MC_EUSAGE;
+        }
+        print_usage(stdout);
         return 0;
     }
-    for (const command *c = commands; c->name; c++)
-        if (!strcmp(argv[1], c->name))
-            return c->run(argc - 1, argv + 1);
-    fprintf(stderr, "mcvar: unknown command '%s'\n", argv[1]);
-    usage(stderr);
-    return 2;
+    if (!strcmp(name, "-V") || !strcmp(name, "--version") || !strcmp(name, "version")) {
+        print_version();
+        return 0;
+    }
+    for (size_t k = 0; k < N_COMMANDS; k++)
+        if (!strcmp(name, commands[k]->name)) {
+            mc_error err;
+            if (set_scene_dirs(&err)) {
+                fprintf(stderr, "mcvar: %s\n", err.msg);
+                return MC_EIO;
+            }
+            return commands[k]->run(argc - 1, argv + 1);
+        }
+    const char *names[N_COMMANDS + 4] = {"help", "version", "--help", "--version"};
+    for (size_t k = 0; k < N_COMMANDS; k++)
+        names[4 + k] = commands[k]->name;
+    const char *near = mc_cli_nearest(name, names, N_COMMANDS + 4);
+    if (near)
+        fprintf(stderr, "mcvar: unknown command '%s'; did you mean '%s'?\n", name, near);
+    else
+        fprintf(stderr, "mcvar: unknown command '%s'\n", name);
+    fputs("(mcvar --help lists the commands)\n", stderr);
+    return MC_EUSAGE;
 }

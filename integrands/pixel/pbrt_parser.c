@@ -2848,17 +2848,10 @@ mc_status mc_scene_load_file(const char *path, mc_scene *scene, mc_warning_fn wa
     return finish(&p, s);
 }
 
-/* The folder of the built-in scenes: $MCVAR_SCENES_DIR, else the source tree
- * (for a build tree), else the installed copy. */
+/* The folder of the built-in scenes (scenes_dir.h). */
 static const char *scenes_dir(const char *name, char *buf, size_t size)
 {
-    const char *env = getenv("MCVAR_SCENES_DIR");
-    if (env && *env)
-        return env;
-    snprintf(buf, size, "%s/%s.pbrt", MC_SCENES_DIR, name);
-    if (access(buf, F_OK) == 0)
-        return MC_SCENES_DIR;
-    return MC_SCENES_INSTALL_DIR;
+    return mc_pixel_scene_dir(name);
 }
 
 mc_status mc_scene_load(const char *name_or_path, mc_scene *scene, mc_warning_fn warn,
