@@ -5,7 +5,8 @@ test('core', executable('test_core', 'test_core.c', dependencies: mcvar_dep))
 test('estimators', executable('test_estimators', 'test_estimators.c', dependencies: mcvar_dep),
   timeout: 600)
 csv_untimed = executable('csv_untimed', 'csv_untimed.c', dependencies: mcvar_dep)
-test('cli', find_program('test_cli.sh'), args: [mcvar_exe, csv_untimed], timeout: 300)
+test('cli', find_program('test_cli.sh'), args: [mcvar_exe, csv_untimed,
+  meson.project_source_root() / 'README.md', meson.project_source_root() / 'docs/mcvar.1'], timeout: 300)
 test('resume', find_program('test_resume.sh'), args: [mcvar_exe, csv_untimed], timeout: 600)
 subdir('fuzz')
 test('analysis', executable('test_analysis', 'test_analysis.c', dependencies: mcvar_dep))
@@ -43,3 +44,10 @@ test('pixel-effects', executable('test_pixel_effects', 'test_pixel_effects.c', d
 test('pixel-effects-render', executable('test_pixel_effects_render', 'test_pixel_effects_render.c',
   dependencies: mcvar_dep), args: [meson.current_source_dir() / 'pbrt_real'],
   timeout: 300)
+# The install, staged with meson install --destdir and moved away (test_install.sh).
+meson_prog = find_program('meson', required: false)
+if meson_prog.found()
+  test('install', find_program('test_install.sh'), args: [meson_prog.full_path(), meson.project_build_root(),
+    get_option('prefix'), get_option('bindir'), get_option('datadir'), get_option('mandir')],
+    depends: mcvar_exe, timeout: 120)
+endif

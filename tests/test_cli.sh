@@ -1,12 +1,20 @@
 #!/usr/bin/env bash
-# test_cli.sh: the sweep command line (issue 2).
+# test_cli.sh: the command line.
 # - Determinism: the same sweep with -t 1 and -t 2 gives byte-identical CSV once
 #   the timing columns are zeroed (csv_untimed).
 # - Bad input: each class exits 2 (3 for an unwritable folder) with a one-line
 #   message naming the problem, and leaves no sweep.csv.
-# Usage: test_cli.sh MCVAR CSV_UNTIMED
+# - Help: `mcvar --help` and every `mcvar COMMAND --help` / `-h` exit 0 with
+#   the help on stdout, which names each option the command's parser accepts
+#   (the list below, read from bench/cli/cmd_*.c); the parser accepts each
+#   option the help names; the top-level help, README.md's Commands section
+#   and the man page name every one too. --version names the libraries; an
+#   unknown option or command exits 2 with the nearest valid name.
+# - sweep -n A..B runs A, 2A, 4A, ... up to B, and sweep's last line on stdout
+#   names what it wrote; reference makes the folder of its -o file.
+# Usage: test_cli.sh MCVAR CSV_UNTIMED README MAN_PAGE
 set -u
-mcvar=$1 untimed=$2
+mcvar=$1 untimed=$2 readme=$3 manpage=$4
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 passed=0 failed=0
@@ -61,5 +69,106 @@ if [ "$(id -u)" = 0 ]; then
 else
   expect 3 "not writable" -i poly -n 16 -o "$tmp/ro"
 fi
+
+# ---- help ----------------------------------------------------------------
+declare -A accepted=(
+  [sweep]="-i -e -n -m -s -t -o --quick --resume"
+  [list]=""
+  [warp]="-n -s --samples --image"
+  [render]="-e --spp -m -s -t -o --reference"
+  [reference]="--spp -m -e -s -t -o"
+  [info]="--spp"
+  [check]="--bounds --alpha -t --block"
+  [bounds]="--headroom -o -m -s --orderings --ordering-ratio"
+)
+"$mcvar" --help >"$tmp/top" 2>"$tmp/top.err"
+rc=$?
+[ "$rc" = 0 ] && [ -s "$tmp/top" ] && [ ! -s "$tmp/top.err" ] && ok "mcvar --help: exit 0, on stdout" ||
+  bad "mcvar --help: exit $rc, stderr $(cat "$tmp/top.err")"
+listed=$(sed -n 's/^  mcvar \([a-z]*\).*/\1/p' "$tmp/top" | sort | tr '\n' ' ')
+want=$(printf '%s\n' "${!accepted[@]}" | sort | tr '\n' ' ')
+[ "$listed" = "$want" ] && ok "mcvar --help lists the commands: $listed" || bad "mcvar --help lists '$listed', want '$want'"
+# section START END FILE: the lines from the first that starts with START to the next that matches END
+section() { awk -v start="$1" -v end="$2" 'index($0, start) == 1 { on = 1; print; next } on && $0 ~ end { exit } on' "$3"; }
+for cmd in "${!accepted[@]}"; do
+  "$mcvar" "$cmd" --help >"$tmp/help" 2>"$tmp/help.err"
+  rc=$?
+  "$mcvar" "$cmd" -h >"$tmp/help.h" 2>&1
+  if [ "$rc" = 0 ] && [ -s "$tmp/help" ] && [ ! -s "$tmp/help.err" ] && grep -q "^usage: mcvar $cmd" "$tmp/help" &&
+    cmp -s "$tmp/help" "$tmp/help.h"; then
+    ok "mcvar $cmd --help (and -h): exit 0, usage on stdout"
+  else
+    bad "mcvar $cmd --help: exit $rc, stderr $(cat "$tmp/help.err")"
+  fi
+  # the options the help describes, and the parser's
+  helped=$(sed -n 's/^  \(-[-a-z]*\).*/\1/p' "$tmp/help" | grep -vx -- '-h' | sort | tr '\n' ' ')
+  parsed=$(printf '%s\n' ${accepted[$cmd]} | grep . | sort | tr '\n' ' ')
+  [ "$helped" = "$parsed" ] && ok "mcvar $cmd --help describes its options: ${helped:-none}" ||
+    bad "mcvar $cmd --help describes '$helped', the parser takes '$parsed'"
+  section "  mcvar $cmd " '^  mcvar |^$' "$tmp/top" >"$tmp/top.cmd"
+  grep "^| $cmd | " "$readme" >"$tmp/readme.cmd"
+  section ".SS mcvar $cmd" '^[.]S[SH] ' "$manpage" >"$tmp/man.cmd"
+  for opt in ${accepted[$cmd]}; do
+    # accepted: the parser takes it (and its value), then stops at the unknown
+    # option after it, so nothing runs
+    "$mcvar" "$cmd" "$opt" 1 --zz-unknown >/dev/null 2>"$tmp/opt.err"
+    grep -q "unknown option '$opt'" "$tmp/opt.err" && bad "mcvar $cmd rejects its own option $opt"
+    grep -q -- "\[\?$opt[] ]" "$tmp/top.cmd" || bad "mcvar --help does not show $cmd $opt"
+    grep -q -- "| \`$opt[\` ]" "$tmp/readme.cmd" || bad "README.md's options table lacks $cmd $opt"
+    grep -q -- "^\.B[I]* ${opt//-/\\\\-}\( \|$\)" "$tmp/man.cmd" || bad "docs/mcvar.1 does not describe $cmd $opt"
+  done
+  grep -q -- "^| \`mcvar $cmd" "$readme" || bad "README.md's command table lacks $cmd"
+done
+ok "every option is accepted and named in the top-level help, README.md and docs/mcvar.1 (failures above if not)"
+
+for v in --version -V version; do
+  "$mcvar" $v >"$tmp/version" 2>&1
+  rc=$?
+  if [ "$rc" = 0 ] && grep -q '^mcvar [0-9]' "$tmp/version" && grep -q '^Embree [0-9]' "$tmp/version" &&
+    grep -q '^OpenEXR [0-9]' "$tmp/version" && grep -q '^GSL [0-9]' "$tmp/version" &&
+    grep -q '^OpenMP \(yes\|no\)' "$tmp/version" && grep -q '^MPI \(yes\|no\)' "$tmp/version"; then
+    ok "mcvar $v: $(tr '\n' ';' <"$tmp/version")"
+  else
+    bad "mcvar $v: exit $rc: $(cat "$tmp/version")"
+  fi
+done
+
+# suggest CODE SUGGESTION ARGS...: exit CODE and "did you mean 'SUGGESTION'?" on stderr
+suggest() {
+  local want=$1
+  shift
+  "$mcvar" "$@" >/dev/null 2>"$tmp/err"
+  local rc=$?
+  if [ "$rc" = 2 ] && grep -qF "did you mean '$want'?" "$tmp/err"; then
+    ok "mcvar $* -> exit 2, $(head -1 "$tmp/err")"
+  else
+    bad "mcvar $* -> exit $rc (want 2 and '$want'): $(cat "$tmp/err")"
+  fi
+}
+suggest --spp render plane-quad --spd 4
+suggest --bounds check --bound x.csv
+suggest --ordering-ratio bounds x.csv --orderings-ratio 0.5
+suggest --resume sweep --resum x
+suggest --samples warp sphere --sample x.csv
+suggest sweep swep
+suggest --version --verison
+suggest integrands list integrand
+"$mcvar" sweep -x >/dev/null 2>"$tmp/err"
+rc=$?
+[ "$rc" = 2 ] && grep -q "unknown option '-x'" "$tmp/err" && ! grep -q "did you mean" "$tmp/err" &&
+  ok "mcvar sweep -x -> exit 2, no far-fetched suggestion" || bad "mcvar sweep -x -> exit $rc: $(cat "$tmp/err")"
+
+# ---- what the help promises ----------------------------------------------
+"$mcvar" sweep -i poly:k=2 -e uniform -n 10..100 -m 2 -t 1 -o "$tmp/range" >"$tmp/out" 2>/dev/null
+ns=$(cut -d, -f4 "$tmp/range/sweep.csv" | tail -n +2 | tr '\n' ' ')
+[ "$ns" = "10 20 40 80 " ] && ok "-n 10..100 runs n = $ns" || bad "-n 10..100 runs n = '$ns'"
+last=$(tail -1 "$tmp/out")
+[[ "$last" == "wrote $tmp/range/sweep.csv"*"$tmp/range/report.md"*"$tmp/range/plots/" ]] &&
+  ok "sweep's last line: $last" || bad "sweep's last line: '$last'"
+"$mcvar" reference plane-quad --spp 2 -m 2 -t 1 -o "$tmp/made/for/ref.exr" >"$tmp/out" 2>"$tmp/err"
+rc=$?
+[ "$rc" = 0 ] && [ -s "$tmp/made/for/ref.exr" ] && ok "reference -o makes its folder: $(tail -1 "$tmp/out")" ||
+  bad "reference -o into a missing folder: exit $rc: $(cat "$tmp/err")"
+
 echo "$passed passed, $failed failed"
 [ "$failed" = 0 ]

@@ -156,8 +156,8 @@ mc_status mc_scene_load_string(const char *name, const char *text, const char *b
 mc_status mc_scene_load_memory(const char *name, const char *data, size_t size,
                                const char *base_dir, mc_scene *scene, mc_warning_fn warn,
                                void *user, mc_error *err);
-/* A built-in scene by name (scenes/NAME.pbrt, found through MCVAR_SCENES_DIR or
- * the install/source location), or a path to a .pbrt file. */
+/* A built-in scene by name (NAME.pbrt in the folders of scenes_dir.h), or a
+ * path to a .pbrt file. */
 mc_status mc_scene_load(const char *name_or_path, mc_scene *scene, mc_warning_fn warn,
                         void *user, mc_error *err);
 void mc_scene_free(mc_scene *scene);
