@@ -54,7 +54,8 @@ int mc_cmd_info(int argc, char **argv)
         }
     }
     if (!scene)
-        return mc_cli_usage_error(&mc_cli_info, "which scene? (mcvar list scenes, or a .pbrt file)");
+        return mc_cli_usage_error(&mc_cli_info,
+                                  "which scene? (mcvar list scenes, or a .pbrt file)");
     mc_error err;
     const mc_pixel_scene *ps;
     mc_status s = mc_pixel_scene_get(scene, &ps, &err);

@@ -213,15 +213,16 @@ static const mc_cli_option render_options[] = {
     {"-e", "SPEC", RENDER_ESTIMATOR,
      "the estimator of every pixel and channel (mcvar list estimators); mis is the balance "
      "heuristic over light and BRDF sampling", 0},
-    {"--spp", "N", "the scene's Sampler pixelsamples", "samples per pixel and channel in one "
-     "estimate, 1 to 2^40", 0},
+    {"--spp", "N", "the scene's Sampler pixelsamples",
+     "samples per pixel and channel in one estimate, 1 to 2^40", 0},
     {"-m", "M", MC_CLI_STR(RENDER_REPLICATES),
      "replicates: independent images whose spread gives each pixel's variance; 2 to 1e6", 0},
     {"-s", "SEED", MC_CLI_STR(RENDER_SEED), "the base seed", 0},
     {"-t", "THREADS", "the processor count",
      "worker threads, 1 to 1024; the image is the same for any count", 0},
     {"-o", "DIR", RENDER_DIR, "the output folder, made with its parents if missing", 0},
-    {"--reference", "FILE.exr", "analytic pixels where they exist, else $MCVAR_REFERENCE_DIR/NAME.ref.exr",
+    {"--reference", "FILE.exr",
+     "analytic pixels where they exist, else $MCVAR_REFERENCE_DIR/NAME.ref.exr",
      "a reference image (mcvar reference) to compute bias, relerr and mse against", 0},
     {NULL, NULL, NULL, NULL, 0},
 };

@@ -97,39 +97,9 @@ static mc_status set_scene_dirs(mc_error *err)
     return mc_pixel_set_scene_dirs(dirs, count, err);
 }
 
-int main(int argc, char **argv)
+/* An unknown command: exit 2, naming the nearest one. */
+static int unknown_command(const char *name)
 {
-    if (argc < 2) {
-        print_usage(stderr);
-        return MC_EUSAGE;
-    }
-    const char *name = argv[1];
-    if (!strcmp(name, "-h") || !strcmp(name, "--help") || !strcmp(name, "help")) {
-        if (argc > 2) {
-            for (size_t k = 0; k < N_COMMANDS; k++)
-                if (!strcmp(argv[2], commands[k]->name)) {
-                    mc_cli_print_help(stdout, commands[k]);
-                    return 0;
-                }
-            fprintf(stderr, "mcvar help: unknown command '%s'\n", argv[2]);
-            return MC_EUSAGE;
-        }
-        print_usage(stdout);
-        return 0;
-    }
-    if (!strcmp(name, "-V") || !strcmp(name, "--version") || !strcmp(name, "version")) {
-        print_version();
-        return 0;
-    }
-    for (size_t k = 0; k < N_COMMANDS; k++)
-        if (!strcmp(name, commands[k]->name)) {
-            mc_error err;
-            if (set_scene_dirs(&err)) {
-                fprintf(stderr, "mcvar: %s\n", err.msg);
-                return MC_EIO;
-            }
-            return commands[k]->run(argc - 1, argv + 1);
-        }
     const char *names[N_COMMANDS + 4] = {"help", "version", "--help", "--version"};
     for (size_t k = 0; k < N_COMMANDS; k++)
         names[4 + k] = commands[k]->name;
@@ -140,4 +110,45 @@ int main(int argc, char **argv)
         fprintf(stderr, "mcvar: unknown command '%s'\n", name);
     fputs("(mcvar --help lists the commands)\n", stderr);
     return MC_EUSAGE;
+}
+
+static const mc_cli_command *find_command(const char *name)
+{
+    for (size_t k = 0; k < N_COMMANDS; k++)
+        if (!strcmp(name, commands[k]->name))
+            return commands[k];
+    return NULL;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        print_usage(stderr);
+        return MC_EUSAGE;
+    }
+    const char *name = argv[1];
+    if (!strcmp(name, "-h") || !strcmp(name, "--help") || !strcmp(name, "help")) {
+        if (argc == 2) {
+            print_usage(stdout);
+            return 0;
+        }
+        const mc_cli_command *cmd = find_command(argv[2]);
+        if (!cmd)
+            return unknown_command(argv[2]);
+        mc_cli_print_help(stdout, cmd);
+        return 0;
+    }
+    if (!strcmp(name, "-V") || !strcmp(name, "--version") || !strcmp(name, "version")) {
+        print_version();
+        return 0;
+    }
+    const mc_cli_command *cmd = find_command(name);
+    if (!cmd)
+        return unknown_command(name);
+    mc_error err;
+    if (set_scene_dirs(&err)) {
+        fprintf(stderr, "mcvar: %s\n", err.msg);
+        return MC_EIO;
+    }
+    return cmd->run(argc - 1, argv + 1);
 }
