@@ -133,7 +133,11 @@ for v in --version -V version; do
   fi
 done
 
-# suggest CODE SUGGESTION ARGS...: exit CODE and "did you mean 'SUGGESTION'?" on stderr
+version=$("$mcvar" --version | head -1)
+grep -q "^\.TH MCVAR 1 .* \"$version\"" "$manpage" && ok "docs/mcvar.1 is the manual of $version" ||
+  bad "docs/mcvar.1's .TH does not name $version"
+
+# suggest SUGGESTION ARGS...: exit 2 and "did you mean 'SUGGESTION'?" on stderr
 suggest() {
   local want=$1
   shift
