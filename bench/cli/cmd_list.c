@@ -8,6 +8,7 @@
 #include "estimators/estimators.h"
 #include "integrands/integrand.h"
 #include "integrands/pixel/scene.h"
+#include "integrands/pixel/scenes_dir.h"
 
 static void list_params(FILE *out, const mc_param *params)
 {
@@ -123,7 +124,8 @@ static void list_matrix(FILE *out)
 
 static void list_scenes(FILE *out)
 {
-    fprintf(out, "scenes (built in; any pbrt-v4 file path works too):\n");
+    fprintf(out, "scenes (built in, from %s; any pbrt-v4 file path works too):\n",
+            mc_pixel_scene_dir(mc_builtin_scenes[0]));
     for (const char *const *s = mc_builtin_scenes; *s; s++)
         fprintf(out, "  %s\n", *s);
 }
@@ -135,7 +137,8 @@ const mc_cli_command mc_cli_list = {
     .operands = "[estimators|integrands|scenes|warps|all]",
     .summary = "Print what exists and its parameters (key, type, default, meaning): the "
                "estimators, the integrand families with the estimators that apply to each, the "
-               "built-in scenes, or the sampling warps; with no topic all of them and the "
+               "built-in scenes (and the folder they are read from), or the sampling warps; "
+               "with no topic all of them and the "
                "estimator-by-integrand applicability matrix with the reason for each gap.",
     .options = list_options,
     .run = mc_cmd_list,

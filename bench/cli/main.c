@@ -3,6 +3,7 @@
  * which describes its own options (cli.h). */
 #include <limits.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -65,14 +66,20 @@ static void print_usage(FILE *out)
           out);
 }
 
-/* dir/rel into buf, or nothing when it does not fit. */
+/* dir/rel (without its ".." where the folder exists) into buf, or nothing
+ * when it does not fit. */
 static void add_dir(const char **dirs, size_t *count, char *buf, size_t size, const char *dir,
                     const char *rel)
 {
     int len = rel[0] == '/' ? snprintf(buf, size, "%s", rel)
                             : snprintf(buf, size, "%s/%s", dir, rel);
-    if (len > 0 && (size_t)len < size)
-        dirs[(*count)++] = buf;
+    if (len <= 0 || (size_t)len >= size)
+        return;
+    char *real = realpath(buf, NULL);
+    if (real && strlen(real) < size)
+        strcpy(buf, real);
+    free(real);
+    dirs[(*count)++] = buf;
 }
 
 /* The built-in scenes beside this executable: an install's
