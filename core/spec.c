@@ -174,6 +174,21 @@ mc_status mc_spec_check_keys(const mc_spec *spec, const mc_param *params, const 
     return MC_OK;
 }
 
+void mc_spec_name_of(const char *spec, char *buf, size_t size)
+{
+    size_t len = strcspn(spec, ":");
+    if (len >= size)
+        len = size - 1;
+    memcpy(buf, spec, len);
+    buf[len] = '\0';
+}
+
+bool mc_spec_named(const char *spec, const char *name)
+{
+    size_t len = strlen(name);
+    return !strncmp(spec, name, len) && (spec[len] == '\0' || spec[len] == ':');
+}
+
 bool mc_parse_real(const char *s, double *out)
 {
     if (!*s)

@@ -75,6 +75,11 @@ mc_status mc_spec_words(const mc_spec *spec, const char *key, char *const **item
 mc_status mc_spec_real_list(const mc_spec *spec, const char *key, double lo, double hi,
                             double **out, size_t *count, mc_error *err);
 
+/* The name part of a spec ("mis" for "mis:heuristic=power"), into buf. */
+void mc_spec_name_of(const char *spec, char *buf, size_t size);
+/* Whether spec's name part is name. */
+bool mc_spec_named(const char *spec, const char *name);
+
 /* Parse one real (the whole string, finite); false if it is not one. */
 bool mc_parse_real(const char *s, double *out);
 

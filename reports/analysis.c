@@ -23,6 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/spec.h"
 #include "core/stats.h"
 #include "estimators/estimators.h"
 #include "integrands/integrand.h"
@@ -113,21 +114,6 @@ double mc_time_to_rel_rmse(const mc_row *row, double r, bool bias_significant)
     if (isinf(eff))
         return one_sample;
     return fmax(1.0 / (eff * target), one_sample);
-}
-
-void mc_spec_name_of(const char *spec, char *buf, size_t size)
-{
-    size_t len = strcspn(spec, ":");
-    if (len >= size)
-        len = size - 1;
-    memcpy(buf, spec, len);
-    buf[len] = '\0';
-}
-
-bool mc_spec_named(const char *spec, const char *name)
-{
-    size_t len = strlen(name);
-    return !strncmp(spec, name, len) && (spec[len] == '\0' || spec[len] == ':');
 }
 
 /* Whether stratified sampling's grid for n in d dimensions is near-cubic:

@@ -119,9 +119,4 @@ typedef struct mc_analysis {
 mc_status mc_analysis_build(const mc_row *rows, size_t count, mc_analysis *out, mc_error *err);
 void mc_analysis_free(mc_analysis *a);
 
-/* The name part of a spec ("mis" for "mis:heuristic=power"), into buf. */
-void mc_spec_name_of(const char *spec, char *buf, size_t size);
-/* Whether spec's name part is name. */
-bool mc_spec_named(const char *spec, const char *name);
-
 #endif

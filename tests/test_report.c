@@ -22,6 +22,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "core/spec.h"
 #include "reports/analysis.h"
 #include "reports/csv.h"
 #include "reports/plots.h"
