@@ -58,11 +58,11 @@
  */
 #include "reports/check.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/file.h"
 #include "core/spec.h"
 #include "core/stats.h"
 #include "reports/analysis.h"
@@ -226,19 +226,6 @@ static mc_status field_error(const bounds_reader *r, const record *rec, size_t i
                         rec->cols[i], names[i], what, rec->fields[i]);
 }
 
-static bool parse_u64(const char *s, uint64_t *out)
-{
-    if (!*s || *s == '-' || *s == '+' || *s == ' ')
-        return false;
-    char *end;
-    errno = 0;
-    unsigned long long v = strtoull(s, &end, 10);
-    if (*end || errno)
-        return false;
-    *out = v;
-    return true;
-}
-
 /* An optional real: empty gives def. */
 static bool parse_optional_real(const char *s, double def, double *out)
 {
@@ -280,11 +267,11 @@ static mc_status parse_bound(const bounds_reader *r, const record *rec, mc_bound
         if (s)
             return field_error(r, rec, i, err, spec_err.msg);
     }
-    if (!parse_u64(f[4], &b->n) || b->n < 1)
+    if (!mc_parse_u64(f[4], &b->n) || b->n < 1)
         return field_error(r, rec, 4, err, "must be a whole number >= 1");
-    if (!parse_u64(f[5], &b->replicates) || b->replicates < 2)
+    if (!mc_parse_u64(f[5], &b->replicates) || b->replicates < 2)
         return field_error(r, rec, 5, err, "must be a whole number >= 2");
-    if (!parse_u64(f[6], &b->seed))
+    if (!mc_parse_u64(f[6], &b->seed))
         return field_error(r, rec, 6, err, "must be a whole number");
     if (b->kind == MC_BOUND_VARIANCE) {
         if (!mc_parse_real(f[7], &b->variance_bound) || !(b->variance_bound > 0.0))
@@ -292,7 +279,7 @@ static mc_status parse_bound(const bounds_reader *r, const record *rec, mc_bound
         if (!parse_optional_real(f[8], NAN, &b->baseline_variance) ||
             (!isnan(b->baseline_variance) && b->baseline_variance < 0.0))
             return field_error(r, rec, 8, err, "must be empty or a number >= 0");
-        if (*f[9] && !parse_u64(f[9], &b->baseline_replicates))
+        if (*f[9] && !mc_parse_u64(f[9], &b->baseline_replicates))
             return field_error(r, rec, 9, err, "must be empty or a whole number");
         if (*f[11])
             return field_error(r, rec, 11, err, "must be empty on a variance row");
@@ -323,38 +310,17 @@ static bool same_target(const mc_bound *a, const mc_bound *b)
 
 static char *read_text(const char *path, mc_error *err)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        mc_error_set(err, MC_EUSAGE, "%s: cannot read: %s", path, strerror(errno));
+    mc_file_text text;
+    if (mc_read_file(path, &text, err))
+        return NULL;
+    if (text.nul < text.size) {
+        size_t line, col;
+        mc_text_position(text.data, text.nul, &line, &col);
+        mc_error_set(err, MC_EUSAGE, "%s:%zu:%zu: a NUL byte: not a text file", path, line, col);
+        free(text.data);
         return NULL;
     }
-    mc_strbuf sb = {0};
-    mc_strbuf_printf(&sb, "%s", "");
-    char buf[65536];
-    size_t got;
-    while ((got = fread(buf, 1, sizeof buf, f)) > 0) {
-        const char *nul = memchr(buf, '\0', got);
-        if (nul) {
-            size_t line = 1, col = 1;
-            for (size_t i = 0; i < sb.len; i++, col++)
-                if (sb.data[i] == '\n') {
-                    line++;
-                    col = 0;
-                }
-            for (const char *c = buf; c < nul; c++, col++)
-                if (*c == '\n') {
-                    line++;
-                    col = 0;
-                }
-            fclose(f);
-            mc_strbuf_free(&sb);
-            mc_error_set(err, MC_EUSAGE, "%s:%zu:%zu: a NUL byte: not a text file", path, line, col);
-            return NULL;
-        }
-        mc_strbuf_printf(&sb, "%.*s", (int)got, buf);
-    }
-    fclose(f);
-    return mc_strbuf_take(&sb);
+    return text.data;
 }
 
 mc_status mc_bounds_read(const char *path, mc_bounds *out, mc_error *err)

@@ -1,15 +1,14 @@
-/* csv.c: sweep.csv (csv.h) and atomic output files. RFC 4180: fields with a
- * comma, quote or newline are quoted, quotes doubled; measurements %.17g, so a
- * double reads back to the same bits; NaN is written `nan`, infinities `inf`
- * and `-inf` (pandas, R and gnuplot read all three). */
+/* csv.c: sweep.csv (csv.h). RFC 4180: fields with a comma, quote or newline
+ * are quoted, quotes doubled; measurements %.17g, so a double reads back to the
+ * same bits; NaN is written `nan`, infinities `inf` and `-inf` (pandas, R and
+ * gnuplot read all three). */
 #include "reports/csv.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
+
+#include "core/file.h"
 
 const char mc_csv_header[] =
     "integrand,estimator,dim,n,replicates,seed,reference,mean,bias,bias_stderr,bias_t,"
@@ -70,68 +69,6 @@ void mc_csv_write_row(FILE *f, const mc_row *r)
     fprintf(f, ",%d,%llu,%llu,%llu\n", r->variance_unreliable ? 1 : 0,
             (unsigned long long)r->rays_camera, (unsigned long long)r->rays_shadow,
             (unsigned long long)r->rays_brdf);
-}
-
-FILE *mc_atomic_open(const char *path, char **tmp_path, mc_error *err)
-{
-    size_t len = strlen(path) + 16;
-    char *tmp = malloc(len);
-    snprintf(tmp, len, "%s.tmp-XXXXXX", path);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        mc_error_set(err, MC_EIO, "%s: cannot write: %s", path, strerror(errno));
-        free(tmp);
-        return NULL;
-    }
-    /* mkstemp creates the file 0600; an output gets the mode open() would give. */
-    mode_t mask = umask(0);
-    umask(mask);
-    fchmod(fd, 0666 & ~mask);
-    FILE *f = fdopen(fd, "w");
-    if (!f) {
-        mc_error_set(err, MC_EIO, "%s: cannot write: %s", path, strerror(errno));
-        close(fd);
-        remove(tmp);
-        free(tmp);
-        return NULL;
-    }
-    *tmp_path = tmp;
-    return f;
-}
-
-mc_status mc_atomic_commit(FILE *f, char *tmp_path, const char *path, mc_error *err)
-{
-    bool ok = !ferror(f);
-    ok = fflush(f) == 0 && ok;
-    ok = fsync(fileno(f)) == 0 && ok;
-    ok = fclose(f) == 0 && ok;
-    if (ok && rename(tmp_path, path) == 0) {
-        free(tmp_path);
-        return MC_OK;
-    }
-    mc_status s = mc_error_set(err, MC_EIO, "%s: cannot write: %s", path, strerror(errno));
-    remove(tmp_path);
-    free(tmp_path);
-    return s;
-}
-
-void mc_atomic_abort(FILE *f, char *tmp_path)
-{
-    if (f)
-        fclose(f);
-    if (tmp_path)
-        remove(tmp_path);
-    free(tmp_path);
-}
-
-mc_status mc_write_file_atomic(const char *path, const char *data, size_t size, mc_error *err)
-{
-    char *tmp;
-    FILE *f = mc_atomic_open(path, &tmp, err);
-    if (!f)
-        return MC_EIO;
-    fwrite(data, 1, size, f);
-    return mc_atomic_commit(f, tmp, path, err);
 }
 
 mc_status mc_csv_write(const char *path, const mc_row *rows, size_t count, mc_error *err)
@@ -233,38 +170,17 @@ static bool parse_double_field(const char *s, double *out)
     return *s && !*end;
 }
 
-static bool parse_u64_field(const char *s, uint64_t *out)
-{
-    char *end;
-    errno = 0;
-    unsigned long long v = strtoull(s, &end, 10);
-    if (!*s || *end || errno || s[0] == '-')
-        return false;
-    *out = v;
-    return true;
-}
-
 enum { CSV_COLUMNS = 28 };
 
 mc_status mc_csv_read(const char *path, mc_row **rows_out, size_t *count_out, mc_error *err)
 {
     *rows_out = NULL;
     *count_out = 0;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return mc_error_set(err, MC_EUSAGE, "%s: cannot read: %s", path, strerror(errno));
-    size_t cap = 1 << 16, len = 0;
-    char *text = malloc(cap);
-    size_t got;
-    while ((got = fread(text + len, 1, cap - len - 1, f)) > 0) {
-        len += got;
-        if (len + 1 == cap)
-            text = realloc(text, cap *= 2);
-    }
-    fclose(f);
-    text[len] = '\0';
-    mc_status s = mc_csv_parse(path, text, len, rows_out, count_out, err);
-    free(text);
+    mc_file_text text;
+    mc_status s = mc_read_file(path, &text, err);
+    if (!s)
+        s = mc_csv_parse(path, text.data, text.size, rows_out, count_out, err);
+    free(text.data);
     return s;
 }
 
@@ -274,12 +190,8 @@ mc_status mc_csv_parse(const char *path, const char *text, size_t len, mc_row **
     *rows_out = NULL;
     *count_out = 0;
     if (strlen(text) != len) {
-        size_t at = strlen(text), line = 1, col = 1;
-        for (size_t i = 0; i < at; i++, col++)
-            if (text[i] == '\n') {
-                line++;
-                col = 0;
-            }
+        size_t line, col;
+        mc_text_position(text, strlen(text), &line, &col);
         return mc_error_set(err, MC_EUSAGE, "%s:%zu:%zu: a NUL byte; not a CSV file", path, line,
                             col);
     }
@@ -323,16 +235,16 @@ mc_status mc_csv_parse(const char *path, const char *text, size_t len, mc_row **
             switch (c) {
             case 0: row.integrand = field; field = NULL; break;
             case 1: row.estimator = field; field = NULL; break;
-            case 2: ok = parse_u64_field(field, &u); row.dim = (int)u; break;
-            case 3: ok = parse_u64_field(field, &row.n); break;
-            case 4: ok = parse_u64_field(field, &row.replicates); break;
-            case 5: ok = parse_u64_field(field, &row.seed); break;
-            case 20: ok = parse_u64_field(field, &row.nonfinite); break;
-            case 21: ok = parse_u64_field(field, &u); row.threads = (int)u; break;
-            case 24: ok = parse_u64_field(field, &u) && u <= 1; row.variance_unreliable = u; break;
-            case 25: ok = parse_u64_field(field, &row.rays_camera); break;
-            case 26: ok = parse_u64_field(field, &row.rays_shadow); break;
-            case 27: ok = parse_u64_field(field, &row.rays_brdf); break;
+            case 2: ok = mc_parse_u64(field, &u); row.dim = (int)u; break;
+            case 3: ok = mc_parse_u64(field, &row.n); break;
+            case 4: ok = mc_parse_u64(field, &row.replicates); break;
+            case 5: ok = mc_parse_u64(field, &row.seed); break;
+            case 20: ok = mc_parse_u64(field, &row.nonfinite); break;
+            case 21: ok = mc_parse_u64(field, &u); row.threads = (int)u; break;
+            case 24: ok = mc_parse_u64(field, &u) && u <= 1; row.variance_unreliable = u; break;
+            case 25: ok = mc_parse_u64(field, &row.rays_camera); break;
+            case 26: ok = mc_parse_u64(field, &row.rays_shadow); break;
+            case 27: ok = mc_parse_u64(field, &row.rays_brdf); break;
             default: {
                 ok = parse_double_field(field, &x);
                 double *dst[] = {[6] = &row.reference, [7] = &row.mean, [8] = &row.bias,

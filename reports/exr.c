@@ -17,7 +17,7 @@
 
 #include <openexr.h>
 
-#include "reports/csv.h"
+#include "core/file.h"
 
 mc_status mc_exr_image_init(mc_exr_image *img, int width, int height, mc_error *err)
 {

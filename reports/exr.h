@@ -3,7 +3,7 @@
  * file reads back bit for bit), one planar float array per channel.
  *
  * Writing goes through a temporary file in the same folder and a rename
- * (reports/csv.h, mc_atomic_open), so a reader never sees a partial image.
+ * (core/file.h, mc_atomic_open), so a reader never sees a partial image.
  * Reading accepts any scanline or tiled-free single-part file whose channels are
  * FLOAT, HALF or UINT (converted to float) and not subsampled. */
 #ifndef MC_EXR_H

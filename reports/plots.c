@@ -25,8 +25,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "core/file.h"
 #include "core/spec.h"
-#include "reports/csv.h"
 
 enum { PALETTE = 16 };
 
@@ -553,13 +553,6 @@ static int run_gnuplot(const char *gnuplot, const char *folder, const char *scri
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-static mc_status make_dir(const char *path, mc_error *err)
-{
-    if (mkdir(path, 0777) == 0 || errno == EEXIST)
-        return MC_OK;
-    return mc_error_set(err, MC_EIO, "%s: cannot create folder: %s", path, strerror(errno));
-}
-
 static void terminal(mc_strbuf *gp, const char *ext, bool wide)
 {
     int w = wide ? 1200 : 800, h = wide ? 820 : 620;
@@ -703,9 +696,9 @@ mc_status mc_plots_write_analysis(const char *dir, const mc_analysis *a, bool *d
     if (drawn)
         *drawn = false;
     char *folder = join(dir, "plots");
-    mc_status status = make_dir(dir, err);
+    mc_status status = mc_mkdir_p(dir, err);
     if (!status)
-        status = make_dir(folder, err);
+        status = mc_mkdir_p(folder, err);
     chart_plan plan = {.a = a};
     outputs out = {.pid = (long)getpid()};
     if (!status)

@@ -9,7 +9,7 @@
 
 #include <png.h>
 
-#include "reports/csv.h"
+#include "core/file.h"
 
 mc_status mc_png_write_rgb8(const char *path, const unsigned char *rgb, int width, int height,
                             mc_error *err)

@@ -17,9 +17,9 @@
 #endif
 #include <stdbool.h>
 
+#include "core/file.h"
 #include "core/spec.h"
 #include "reports/analysis.h"
-#include "reports/csv.h"
 #include "reports/plots.h"
 
 #ifndef MC_VERSION

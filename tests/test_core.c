@@ -8,12 +8,16 @@
  *   1. Welford with Chan's merge, over several splits, matches a compensated
  *   two-pass variance to 1e-8 relative; the naive E[x^2] - E[x]^2 is off by
  *   orders of magnitude (printed, and asserted to be off by > 1e-3).
- * - Specs: the grammar, canonical reals, and errors that name key and column. */
+ * - Specs: the grammar, canonical reals, and errors that name key and column.
+ * - Files: the one whole-number rule (digits only, 2^64 - 1 at most) and the
+ *   whole-file reader's NUL offset and its LINE:COL. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
+#include "core/file.h"
 #include "core/rng.h"
 #include "core/spec.h"
 #include "core/stats.h"
@@ -186,11 +190,45 @@ static void test_quantiles(void)
     check(fabs(1 - pow(1 - sidak, 10) - 0.05) < 1e-12, "Sidak level over 10 tests: %.6g", sidak);
 }
 
+static void test_files(void)
+{
+    uint64_t v = 7;
+    check(mc_parse_u64("18446744073709551615", &v) && v == UINT64_MAX, "2^64 - 1 is a u64");
+    const char *const bad[] = {"", "+5", " 5", "5 ", "-0", "0x10", "1e3", "18446744073709551616",
+                               "99999999999999999999999", NULL};
+    for (const char *const *b = bad; *b; b++) {
+        v = 7;
+        check(!mc_parse_u64(*b, &v) && v == 7, "'%s' is not a u64", *b);
+    }
+    check(mc_parse_u64("007", &v) && v == 7, "leading zeros are digits");
+
+    char path[] = "/tmp/mcvar-test-core-XXXXXX";
+    int fd = mkstemp(path);
+    const char data[] = "ab\ncd\0ef";
+    check(fd >= 0 && write(fd, data, sizeof data - 1) == (ssize_t)(sizeof data - 1),
+          "a scratch file");
+    close(fd);
+    mc_file_text text;
+    mc_error err;
+    check(mc_read_file(path, &text, &err) == MC_OK && text.size == 8 && text.nul == 5 &&
+              text.data[8] == '\0', "read whole: 8 bytes, the NUL at offset 5");
+    size_t line, col;
+    mc_text_position(text.data, text.nul, &line, &col);
+    check(line == 2 && col == 3, "the NUL is at 2:3 (%zu:%zu)", line, col);
+    free(text.data);
+    remove(path);
+    check(mc_read_file(path, &text, &err) == MC_EUSAGE && strstr(err.msg, path),
+          "a missing file is a usage error naming it: %s", err.msg);
+    check(mc_read_file("/tmp", &text, &err) == MC_EUSAGE, "a folder is a usage error: %s",
+          err.msg);
+}
+
 int main(void)
 {
     test_reference_outputs();
     test_cancellation();
     test_spec();
     test_quantiles();
+    test_files();
     return check_summary();
 }

@@ -1,24 +1,12 @@
 /* cli.c: parsing of numbers and n lists on the command line (cli.h). */
 #include "bench/cli/cli.h"
 
-#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
-bool mc_cli_parse_u64(const char *s, uint64_t *out)
-{
-    if (!s || *s < '0' || *s > '9')
-        return false;
-    char *end;
-    errno = 0;
-    unsigned long long v = strtoull(s, &end, 10);
-    if (*end || errno)
-        return false;
-    *out = v;
-    return true;
-}
+#include "core/file.h"
+
+bool mc_cli_parse_u64(const char *s, uint64_t *out) { return mc_parse_u64(s, out); }
 
 enum { MAX_N = 1u << 30 };
 
@@ -70,26 +58,4 @@ mc_status mc_cli_parse_n_list(const char *s, uint64_t **ns, size_t *count, mc_er
         *count = 0;
     }
     return status;
-}
-
-mc_status mc_cli_ensure_dir(const char *dir, mc_error *err)
-{
-    char *path = strdup(dir);
-    for (char *p = path + 1; *p; p++) {
-        if (*p != '/')
-            continue;
-        *p = '\0';
-        mkdir(path, 0777);
-        *p = '/';
-    }
-    int rc = mkdir(path, 0777);
-    mc_status s = MC_OK;
-    if (rc && errno != EEXIST)
-        s = mc_error_set(err, MC_EIO, "%s: cannot create the output folder: %s", dir,
-                         strerror(errno));
-    else if (access(path, W_OK))
-        s = mc_error_set(err, MC_EIO, "%s: the output folder is not writable: %s", dir,
-                         strerror(errno));
-    free(path);
-    return s;
 }

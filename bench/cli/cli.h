@@ -8,13 +8,9 @@
 
 #include "core/error.h"
 
-/* A whole decimal number (no sign, no spaces). */
+/* A whole decimal number: mc_parse_u64's rule (core/file.h). */
 bool mc_cli_parse_u64(const char *s, uint64_t *out);
 /* "16,64,256" or "A..B" (A, 2A, 4A, ... up to B); every n >= 1. Caller frees *ns. */
 mc_status mc_cli_parse_n_list(const char *s, uint64_t **ns, size_t *count, mc_error *err);
-
-/* Create the output folder dir and its parents (mkdir -p); MC_EIO with a
- * message when it cannot be made or written. */
-mc_status mc_cli_ensure_dir(const char *dir, mc_error *err);
 
 #endif

@@ -23,6 +23,7 @@
 #endif
 
 #include "bench/cli/cli.h"
+#include "core/file.h"
 #include "core/stats.h"
 #include "estimators/estimator.h"
 #include "integrands/pixel/pixel.h"
@@ -262,7 +263,7 @@ int mc_cmd_render(int argc, char **argv)
         return MC_EUSAGE;
     }
     mc_estimator_free(check_est);
-    if (mc_cli_ensure_dir(dir, &err)) {
+    if (mc_mkdir_p(dir, &err)) {
         fprintf(stderr, "mcvar render: %s\n", err.msg);
         return MC_EIO;
     }

@@ -26,6 +26,7 @@
 
 #include "bench/harness/driver.h"
 #include "bench/cli/cli.h"
+#include "core/file.h"
 #include "estimators/estimators.h"
 #include "reports/csv.h"
 #include "reports/report_md.h"
@@ -184,16 +185,13 @@ static mc_status read_journal(const char *path, mc_row **rows, size_t *count, mc
 {
     *rows = NULL;
     *count = 0;
-    FILE *f = fopen(path, "rb");
-    if (!f)
+    mc_file_text file;
+    if (access(path, F_OK))
         return MC_OK;
-    mc_strbuf sb = {0};
-    char buf[65536];
-    size_t got;
-    while ((got = fread(buf, 1, sizeof buf, f)) > 0)
-        mc_strbuf_printf(&sb, "%.*s", (int)got, buf);
-    fclose(f);
-    char *text = mc_strbuf_take(&sb);
+    mc_status read = mc_read_file(path, &file, err);
+    if (read)
+        return read;
+    char *text = file.data;
     char *last_newline = strrchr(text, '\n');
     size_t len = last_newline ? (size_t)(last_newline - text) + 1 : 0;
     text[len] = '\0';
@@ -217,17 +215,11 @@ static mc_status write_args(const char *path, int argc, char **argv, mc_error *e
 static mc_status read_args(const char *path, int *argc, char ***argv, char **storage,
                            mc_error *err)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return mc_error_set(err, MC_EUSAGE, "%s: no sweep to resume here (%s)", path,
-                            strerror(errno));
-    mc_strbuf sb = {0};
-    char buf[4096];
-    size_t got;
-    while ((got = fread(buf, 1, sizeof buf, f)) > 0)
-        mc_strbuf_printf(&sb, "%.*s", (int)got, buf);
-    fclose(f);
-    char *text = mc_strbuf_take(&sb);
+    mc_file_text file;
+    mc_error why;
+    if (mc_read_file(path, &file, &why))
+        return mc_error_set(err, MC_EUSAGE, "%s: no sweep to resume here (%s)", path, why.msg);
+    char *text = file.data;
     const char magic[] = "mcvar-sweep-args 1\n";
     if (strncmp(text, magic, sizeof magic - 1)) {
         free(text);
@@ -320,7 +312,7 @@ static int run_sweep(int argc, char **argv, const sweep_args *a, bool resuming)
     if (!status && n_pairs == 0)
         status = mc_error_set(&err, MC_EUSAGE, "no estimator applies to any integrand given");
     if (!status)
-        status = mc_cli_ensure_dir(a->dir, &err);
+        status = mc_mkdir_p(a->dir, &err);
     if (!status && resuming)
         status = read_journal(journal_path, &done, &n_done, &err);
     if (!status && !resuming)

@@ -18,9 +18,9 @@
 #include <string.h>
 
 #include "bench/cli/cli.h"
+#include "core/file.h"
 #include "core/rng.h"
 #include "core/warp_table.h"
-#include "reports/csv.h"
 #include "reports/png.h"
 
 static const char usage_line[] =

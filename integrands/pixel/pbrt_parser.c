@@ -41,6 +41,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "core/file.h"
 #include "core/spec.h"
 #include "integrands/pixel/scenes_dir.h"
 #include "integrands/pixel/transform.h"
@@ -54,7 +55,6 @@ enum {
     MAX_RESOLUTION = 16384,     /* Film x/yresolution */
     MAX_PIXEL_SAMPLES = 1 << 24,
 };
-#define MAX_FILE_BYTES ((size_t)1 << 30)
 
 const char *const mc_builtin_scenes[] = {
     "plane-quad", "cornell-direct", "veach-mis", "dof-spheres", "motion-quad", NULL,
@@ -2633,63 +2633,19 @@ static mc_status parse_buffer(parser *p, const char *name, char *buf, size_t siz
     return s;
 }
 
-/* Read a whole regular file. Missing: MC_EUSAGE; there but unreadable: MC_EIO.
- * `at` is the Include directive (NULL for the top-level file). */
+/* Read a whole regular file (core/file.h: missing, a folder or over 1 GiB is
+ * MC_EUSAGE; there but unreadable, MC_EIO). `at` is the Include directive
+ * (NULL for the top-level file). */
 static mc_status read_file(parser *p, const char *path, const token *at, char **out, size_t *size)
 {
-    const char *file = at ? p->file : path;
-    int line = at ? at->line : 0, col = at ? at->col : 0;
-    char shown[256];
-    snprintf(shown, sizeof shown, "%s", path);
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
-    if (fd < 0) {
-        int e = errno;
-        return fail_at(p, e == ENOENT || e == ENOTDIR ? MC_EUSAGE : MC_EIO, file, line, col,
-                       "cannot open '%s': %s", shown, strerror(e));
-    }
-    struct stat st;
-    if (fstat(fd, &st) || !S_ISREG(st.st_mode)) {
-        close(fd);
-        /* a folder or a device named as a scene is an input error, like a
-         * missing file (exit 2); a read that fails later is MC_EIO */
-        return fail_at(p, MC_EUSAGE, file, line, col, "cannot read '%s': not a regular file",
-                       shown);
-    }
-    if ((uintmax_t)st.st_size > MAX_FILE_BYTES) {
-        close(fd);
-        return fail_at(p, MC_EUSAGE, file, line, col, "'%s' is larger than 1 GiB", shown);
-    }
-    size_t cap = (size_t)st.st_size + 1, n = 0;
-    char *buf = malloc(cap);
-    if (!buf) {
-        close(fd);
-        return out_of_memory(p);
-    }
-    for (;;) {
-        if (n == cap) {
-            /* the file grew while we read it */
-            if (cap > MAX_FILE_BYTES || !grow((void **)&buf, &cap, cap + 1, 1)) {
-                free(buf);
-                close(fd);
-                return fail_at(p, MC_EUSAGE, file, line, col, "'%s' is larger than 1 GiB", shown);
-            }
-        }
-        ssize_t r = read(fd, buf + n, cap - n);
-        if (r < 0 && errno == EINTR)
-            continue;
-        if (r < 0) {
-            int e = errno;
-            free(buf);
-            close(fd);
-            return fail_at(p, MC_EIO, file, line, col, "cannot read '%s': %s", shown, strerror(e));
-        }
-        if (r == 0)
-            break;
-        n += (size_t)r;
-    }
-    close(fd);
-    *out = buf;
-    *size = n;
+    mc_file_text text;
+    mc_error why;
+    mc_status s = mc_read_file(path, &text, &why);
+    if (s)
+        return fail_at(p, s, at ? p->file : path, at ? at->line : 0, at ? at->col : 0, "%s",
+                       why.msg);
+    *out = text.data;
+    *size = text.size;
     return MC_OK;
 }
 
@@ -2804,7 +2760,7 @@ mc_status mc_scene_load_memory(const char *name, const char *data, size_t size,
     if (!name)
         name = "<string>";
     char *buf = NULL;
-    if (size > MAX_FILE_BYTES)
+    if (size > MC_FILE_MAX_BYTES)
         s = fail_at(&p, MC_EUSAGE, name, 0, 0, "the scene is larger than 1 GiB");
     else if (!(buf = malloc(size + 1)) || !(scene->name = strdup(name)) ||
              (base_dir && !(p.base_dir = strdup(base_dir))))
