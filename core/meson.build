@@ -1,5 +1,6 @@
 lib_sources += files(
   'error.c',
+  'exr.c',
   'file.c',
   'rng.c',
   'spec.c',

@@ -1,6 +1,6 @@
 /* png.h: a small 8-bit RGB PNG writer (libpng), for pictures of warps and
  * previews of renders. The file is written to a temporary file in the same
- * folder and renamed into place (csv.h, mc_atomic_open), so a reader never
+ * folder and renamed into place (core/file.h, mc_atomic_open), so a reader never
  * sees a partial image. */
 #ifndef MC_PNG_H
 #define MC_PNG_H

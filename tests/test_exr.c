@@ -28,7 +28,7 @@
 
 #include "bench/harness/image.h"
 #include "core/rng.h"
-#include "reports/exr.h"
+#include "core/exr.h"
 #include "tests/check.h"
 
 static float from_bits(uint32_t b)

@@ -1,10 +1,15 @@
-/* cli.c: parsing of numbers and n lists on the command line (cli.h). */
+/* cli.c: parsing of numbers and n lists on the command line, and the
+ * reference images of $MCVAR_REFERENCE_DIR (cli.h). */
 #include "bench/cli/cli.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "core/file.h"
+#include "core/spec.h"
+#include "integrands/pixel/pixel.h"
 
 bool mc_cli_parse_u64(const char *s, uint64_t *out) { return mc_parse_u64(s, out); }
 
@@ -58,4 +63,35 @@ mc_status mc_cli_parse_n_list(const char *s, uint64_t **ns, size_t *count, mc_er
         *count = 0;
     }
     return status;
+}
+
+mc_status mc_cli_register_reference_dir(const char *scene, mc_error *err)
+{
+    const char *dir = getenv("MCVAR_REFERENCE_DIR");
+    if (!dir || !*dir)
+        return MC_OK;
+    char *name = mc_pixel_scene_short_name(scene);
+    if (!name)
+        return mc_error_set(err, MC_EIO, "out of memory");
+    mc_strbuf path = {0};
+    mc_strbuf_printf(&path, "%s/%s.ref.exr", dir, name);
+    free(name);
+    mc_status s = access(path.data, F_OK) ? MC_OK : mc_pixel_set_reference(scene, path.data, err);
+    mc_strbuf_free(&path);
+    return s;
+}
+
+mc_status mc_cli_register_references(const char *const *specs, size_t count, mc_error *err)
+{
+    mc_status s = MC_OK;
+    for (size_t i = 0; i < count && !s; i++) {
+        mc_spec spec;
+        if (mc_spec_parse(specs[i], &spec, NULL) == MC_OK && !strcmp(spec.name, "pixel")) {
+            const mc_spec_param *scene = mc_spec_find(&spec, "scene");
+            if (scene && scene->count == 1 && !scene->is_vector)
+                s = mc_cli_register_reference_dir(scene->items[0], err);
+        }
+        mc_spec_free(&spec);
+    }
+    return s;
 }

@@ -150,6 +150,8 @@ int mc_cmd_check(int argc, char **argv)
     mc_status s = mc_bounds_read(bounds_path, &bounds, &err);
     if (!s && bounds.count == 0)
         s = mc_error_set(&err, MC_EUSAGE, "%s: no bounds in the file", bounds_path);
+    for (size_t i = 0; !s && i < bounds.count; i++)
+        s = mc_cli_register_references((const char *const *)&bounds.items[i].integrand, 1, &err);
     if (!s)
         s = validate(bounds_path, &bounds, &err);
     if (s) {

@@ -44,6 +44,8 @@ int mc_cmd_info(int argc, char **argv)
     mc_error err;
     const mc_pixel_scene *ps;
     mc_status s = mc_pixel_scene_get(scene, &ps, &err);
+    if (!s)
+        s = mc_cli_register_reference_dir(scene, &err);
     if (s) {
         fprintf(stderr, "mcvar info: %s\n", err.msg);
         return s;

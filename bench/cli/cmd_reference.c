@@ -2,8 +2,8 @@
  * [-t THREADS] [-o FILE.exr]`: a converged reference image with its per-pixel
  * standard error, which render and sweep use for bias where no analytic value
  * exists (register it with `mcvar render --reference FILE`, or put it at
- * $MCVAR_REFERENCE_DIR/NAME.ref.exr, where every pixel integrand of scene NAME
- * finds it).
+ * $MCVAR_REFERENCE_DIR/NAME.ref.exr, where sweep, render, check and info find
+ * it for every pixel of scene NAME: bench/cli/cli.c).
  *
  * Each pixel and channel gets M replicates of N / M samples of the estimator
  * (default mis, the integrand's [light, brdf] with the balance heuristic); its
@@ -24,8 +24,8 @@
 #include <sys/stat.h>
 
 #include "bench/harness/image.h"
+#include "core/exr.h"
 #include "integrands/pixel/pixel.h"
-#include "reports/exr.h"
 
 enum { REFERENCE_SEED = 271828182 };
 

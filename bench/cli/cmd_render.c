@@ -23,12 +23,12 @@
 #endif
 
 #include "bench/cli/cli.h"
+#include "core/exr.h"
 #include "core/file.h"
 #include "core/stats.h"
 #include "estimators/estimator.h"
 #include "integrands/pixel/pixel.h"
 #include "reports/csv.h"
-#include "reports/exr.h"
 #include "reports/png.h"
 
 /* ---- outputs --------------------------------------------------------------- */
@@ -254,6 +254,11 @@ int mc_cmd_render(int argc, char **argv)
     if (mc_pixel_scene_get(opt.scene, &ps, &err)) {
         fprintf(stderr, "mcvar render: %s\n", err.msg);
         return MC_EUSAGE;
+    }
+    mc_status found = mc_cli_register_reference_dir(opt.scene, &err);
+    if (found) {
+        fprintf(stderr, "mcvar render: %s\n", err.msg);
+        return found;
     }
     if (!opt.spp)
         opt.spp = (uint64_t)ps->scene.pixel_samples;

@@ -289,6 +289,7 @@ static int run_sweep(int argc, char **argv, const sweep_args *a, bool resuming)
     FILE *journal = NULL;
 
     /* Everything that can be wrong with the input is found before any cell runs. */
+    status = mc_cli_register_references(a->integrands, ni, &err);
     for (size_t e = 0; e < ne && !status; e++)
         status = mc_estimator_create(a->estimators[e], &ests[e], &err);
     for (size_t i = 0; i < ni && !status; i++) {

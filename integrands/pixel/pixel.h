@@ -53,8 +53,9 @@
  * Reference: exact where the scene allows (d_outer 0, no occluders, a Lambert
  * surface, polygonal or fully visible spherical emitters: Lambert's formula,
  * lights.h); otherwise from a reference image registered for the scene
- * (mc_pixel_set_reference, or $MCVAR_REFERENCE_DIR/NAME.ref.exr as written by
- * `mcvar reference`), with its standard error.
+ * (mc_pixel_set_reference: the mcvar command registers `render --reference
+ * FILE` and $MCVAR_REFERENCE_DIR/NAME.ref.exr as written by `mcvar reference`,
+ * bench/cli/cli.h), with its standard error.
  *
  * Scenes are loaded once per process and shared (a cache by name); all
  * callbacks are reentrant. */

@@ -27,10 +27,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "integrands/pixel/brdf.h"
-#include "reports/exr.h"
+#include "core/exr.h"
 
 static const char *const effect_names[MC_N_EFFECTS] = {
     "antialiasing", "depth-of-field", "motion-blur", "area-lights",
@@ -273,9 +272,6 @@ static mc_status check_scene(const mc_scene *s, mc_error *err)
     return MC_OK;
 }
 
-/* Read a reference image (channels R, G, B and stderr.R, .G, .B) into ps. */
-static mc_status load_reference(mc_pixel_scene *ps, const char *path, mc_error *err);
-
 static mc_status prepare(mc_pixel_scene *ps, mc_error *err)
 {
     mc_status s = check_scene(&ps->scene, err);
@@ -310,22 +306,7 @@ static mc_status prepare(mc_pixel_scene *ps, mc_error *err)
         ps->screen[0] = -1, ps->screen[1] = 1, ps->screen[2] = -1 / aspect, ps->screen[3] = 1 / aspect;
     }
     ps->tan_half_fov = tan(ps->scene.camera.fov_deg * 3.14159265358979323846 / 360.0);
-    s = mc_pixel_filter_init(ps, err);
-    if (s)
-        return s;
-    const char *dir = getenv("MCVAR_REFERENCE_DIR");
-    if (dir && *dir) {
-        char *name = mc_pixel_scene_short_name(ps->key);
-        size_t len = strlen(dir) + strlen(name) + 16;
-        char *path = malloc(len);
-        snprintf(path, len, "%s/%s.ref.exr", dir, name);
-        struct stat st;
-        if (stat(path, &st) == 0)
-            s = load_reference(ps, path, err);
-        free(path);
-        free(name);
-    }
-    return s;
+    return mc_pixel_filter_init(ps, err);
 }
 
 static void register_exit(void)
@@ -394,6 +375,7 @@ mc_status mc_pixel_scene_add(const char *name, mc_scene *scene, mc_error *err)
     return s;
 }
 
+/* Read a reference image (channels R, G, B and stderr.R, .G, .B) into ps. */
 static mc_status load_reference(mc_pixel_scene *ps, const char *path, mc_error *err)
 {
     mc_exr_image img;

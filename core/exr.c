@@ -7,7 +7,7 @@
  * exr_write_scanline_chunk_info and an encode pipeline (exr_encoding_*).
  * The library keeps channels sorted by name, so each pipeline channel is
  * matched to our data by its name. Reading mirrors it with exr_decoding_*. */
-#include "reports/exr.h"
+#include "core/exr.h"
 
 #include <errno.h>
 #include <stdio.h>
