@@ -1,6 +1,7 @@
 /* estimator.c: building estimators from specs, binding them to integrands. */
 #include "estimator.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -87,3 +88,14 @@ mc_plan *mc_plan_alloc(size_t size, const char *canonical)
 }
 
 void mc_estimator_free_plan(mc_plan *plan) { free(plan); }
+
+double mc_estimator_variance_order(const mc_estimator *est, const mc_plan *plan,
+                                   const mc_integrand *ig, size_t n)
+{
+    return est->type->variance_order ? est->type->variance_order(plan, ig, n) : NAN;
+}
+
+double mc_variance_order_independent(const mc_plan *plan, const mc_integrand *ig, size_t n)
+{
+    return -1.0;
+}

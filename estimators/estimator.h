@@ -64,6 +64,12 @@ typedef struct mc_estimator_type {
     /* One estimate from n inner evaluations (n >= 1). */
     double (*estimate)(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run);
     void (*destroy)(mc_estimator *est); /* frees est->params; may be NULL */
+    /* The theory of the convergence test: the order s of Var(n) ~ n^s of this
+     * plan on ig around n, NaN when unknown. -1 for a mean of independent
+     * samples (mc_variance_order_independent); stratified sampling reads the
+     * integrand's stratified_slope. NULL: unknown. The driver writes it into
+     * each row (theory_slope), which is all the reports know of it. */
+    double (*variance_order)(const mc_plan *plan, const mc_integrand *ig, size_t n);
 } mc_estimator_type;
 
 struct mc_estimator {
@@ -85,6 +91,14 @@ mc_status mc_estimator_bind(const mc_estimator *est, const mc_integrand *ig, mc_
 /* Plans are one allocation holding the type's struct (mc_plan first) and the
  * canonical string; free with this. NULL does nothing. */
 void mc_estimator_free_plan(mc_plan *plan);
+/* est's variance order for plan on ig at n (the type's variance_order, NaN
+ * when it has none). */
+double mc_estimator_variance_order(const mc_estimator *est, const mc_plan *plan,
+                                   const mc_integrand *ig, size_t n);
+/* -1: the order of every estimator that is a mean of n independent terms, or
+ * of a fixed mix of independent groups (uniform, importance, splitting,
+ * roulette, mis). */
+double mc_variance_order_independent(const mc_plan *plan, const mc_integrand *ig, size_t n);
 /* Allocate a zeroed plan of size bytes whose canonical spec is canonical. */
 mc_plan *mc_plan_alloc(size_t size, const char *canonical);
 

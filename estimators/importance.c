@@ -56,4 +56,5 @@ const mc_estimator_type mc_estimator_importance = {
     .create = importance_create,
     .bind = importance_bind,
     .estimate = importance_estimate,
+    .variance_order = mc_variance_order_independent,
 };

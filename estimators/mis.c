@@ -324,4 +324,5 @@ const mc_estimator_type mc_estimator_mis = {
     .bind = mis_bind,
     .estimate = mis_estimate,
     .destroy = mis_destroy,
+    .variance_order = mc_variance_order_independent,
 };

@@ -184,4 +184,5 @@ const mc_estimator_type mc_estimator_roulette = {
     .bind = roulette_bind,
     .estimate = roulette_estimate,
     .destroy = roulette_destroy,
+    .variance_order = mc_variance_order_independent,
 };

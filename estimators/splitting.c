@@ -121,4 +121,5 @@ const mc_estimator_type mc_estimator_splitting = {
     .bind = splitting_bind,
     .estimate = splitting_estimate,
     .destroy = splitting_destroy,
+    .variance_order = mc_variance_order_independent,
 };

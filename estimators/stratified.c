@@ -15,6 +15,7 @@
 #include "estimators/estimators.h"
 #include "estimators/one_sample.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -106,6 +107,30 @@ static double stratified_estimate(const mc_plan *plan, const mc_integrand *ig, s
     return sum / (double)n;
 }
 
+/* The integrand declares the order of stratifying its uniform technique,
+ * which holds while the grid stays near-cubic: every axis within a factor 2
+ * of every other, so that the within-cell variance still scales as n^-(2/d)
+ * (up to a bounded factor that a fit's residuals absorb). For a lopsided grid
+ * (a prime n stratifies one axis only) and for other techniques the order is
+ * unknown. */
+static double stratified_variance_order(const mc_plan *plan, const mc_integrand *ig, size_t n)
+{
+    const stratified_plan *pl = (const stratified_plan *)plan;
+    if (pl->technique != 0 || ig->stratified_slope == 0.0)
+        return NAN;
+    int d = mc_one_sample_dims(ig, 0);
+    if (d < 1 || d > MC_MAX_DIM_U + MC_MAX_DIM_OUTER)
+        return NAN;
+    size_t cells[MC_MAX_DIM_U + MC_MAX_DIM_OUTER];
+    mc_stratified_grid(n, d, cells);
+    size_t lo = cells[0], hi = cells[0];
+    for (int i = 1; i < d; i++) {
+        lo = cells[i] < lo ? cells[i] : lo;
+        hi = cells[i] > hi ? cells[i] : hi;
+    }
+    return hi <= 2 * lo ? ig->stratified_slope : NAN;
+}
+
 const mc_estimator_type mc_estimator_stratified = {
     .name = "stratified",
     .summary = "jittered strata over all primary dimensions (n cells, balanced grid)",
@@ -113,4 +138,5 @@ const mc_estimator_type mc_estimator_stratified = {
     .create = stratified_create,
     .bind = stratified_bind,
     .estimate = stratified_estimate,
+    .variance_order = stratified_variance_order,
 };

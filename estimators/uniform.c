@@ -33,4 +33,5 @@ const mc_estimator_type mc_estimator_uniform = {
     .create = uniform_create,
     .bind = uniform_bind,
     .estimate = uniform_estimate,
+    .variance_order = mc_variance_order_independent,
 };

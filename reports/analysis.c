@@ -8,15 +8,11 @@
  * 2 / (M - 1) + kurtosis / M at every n, so the points carry equal weight when
  * M is the same along the series, and the residuals measure the rest.
  *
- * The theoretical slope is -1 for estimators made of independent samples
- * (uniform, importance, splitting, roulette, mis: each is a mean of i.i.d. terms,
- * or of a fixed mix of them, so V(n) is proportional to 1/n). For stratified
- * sampling of the uniform technique it is the integrand's declared order
- * (integrand.h, stratified_slope, e.g. -(1 + 2/d) for a smooth f), which holds
- * while the grid (estimators/stratified.c) stays near-cubic; for n whose grid is
- * lopsided (a prime n stratifies one axis only) the order is left unknown.
- * Reading that one number is the only use of the integrand here: nothing is
- * sampled. */
+ * The theoretical slope of a series is read from its rows (theory_slope): the
+ * estimator declares it for its plan on the integrand at each n (-1 for a
+ * mean of independent samples, the integrand's declared order for stratified
+ * sampling while the grid stays near-cubic), and the driver records it. So
+ * nothing here builds an integrand or knows the estimators. */
 #include "reports/analysis.h"
 
 #include <math.h>
@@ -25,8 +21,6 @@
 
 #include "core/spec.h"
 #include "core/stats.h"
-#include "estimators/estimators.h"
-#include "integrands/integrand.h"
 
 bool mc_fit_line(const double *x, const double *y, size_t count, double alpha, mc_fit *fit)
 {
@@ -116,42 +110,15 @@ double mc_time_to_rel_rmse(const mc_row *row, double r, bool bias_significant)
     return fmax(1.0 / (eff * target), one_sample);
 }
 
-/* Whether stratified sampling's grid for n in d dimensions is near-cubic:
- * every axis within a factor 2 of every other, so that the within-cell
- * variance still scales as n^-(2/d) (up to a bounded factor that the fit's
- * residuals absorb). */
-static bool near_cubic_grid(uint64_t n, int d)
-{
-    if (d < 1 || d > MC_MAX_DIM_U + MC_MAX_DIM_OUTER)
-        return false;
-    size_t cells[MC_MAX_DIM_U + MC_MAX_DIM_OUTER];
-    mc_stratified_grid((size_t)n, d, cells);
-    size_t lo = cells[0], hi = cells[0];
-    for (int i = 1; i < d; i++) {
-        lo = cells[i] < lo ? cells[i] : lo;
-        hi = cells[i] > hi ? cells[i] : hi;
-    }
-    return hi <= 2 * lo;
-}
-
+/* The theory of a series: the variance order its rows record (the driver
+ * writes the estimator's declared order, estimators/estimator.h), when every
+ * row states the same one; NaN otherwise. */
 static double theory_slope(const mc_series *s, const mc_row *rows)
 {
-    static const char *const independent[] = {"uniform", "importance", "splitting", "roulette",
-                                              "mis", NULL};
-    for (const char *const *name = independent; *name; name++)
-        if (mc_spec_named(s->estimator, *name))
-            return -1.0;
-    /* The integrand declares the order of stratifying its uniform technique. */
-    if (strcmp(s->estimator, "stratified:technique=uniform"))
-        return NAN;
-    for (size_t i = 0; i < s->count; i++)
-        if (!near_cubic_grid(rows[s->rows[i]].n, rows[s->rows[i]].dim))
+    double slope = s->count ? rows[s->rows[0]].theory_slope : NAN;
+    for (size_t i = 1; i < s->count; i++)
+        if (!(rows[s->rows[i]].theory_slope == slope))
             return NAN;
-    mc_integrand *ig = NULL;
-    double slope = NAN;
-    if (mc_integrand_create(s->integrand, &ig, NULL) == MC_OK && ig->stratified_slope != 0.0)
-        slope = ig->stratified_slope;
-    mc_integrand_free(ig);
     return slope;
 }
 

@@ -37,6 +37,8 @@ typedef struct mc_row {
     double max_weight;     /* largest |Y_j - mean| / sum |Y_i - mean|, in [0, 1] */
     bool variance_unreliable; /* the variance diagnostic fired (README: "Diagnostics") */
     uint64_t rays_camera, rays_shadow, rays_brdf;
+    double theory_slope;   /* the estimator's declared variance order at n
+                              (estimators/estimator.h, variance_order); NaN unknown */
 } mc_row;
 
 void mc_row_free(mc_row *row);

@@ -16,8 +16,10 @@
  *  - Efficiency, relative efficiency, ranks and time to 1% on rows built with
  *    known figures: eff = 1 / (V n c), time(r) = 1 / (eff (r I)^2) exactly; a
  *    bias t of 12 is flagged and makes 0.1% unreachable when the bias exceeds
- *    it; the theoretical slopes: -1 for uniform, the integrand's declared order
- *    for stratified.
+ *    it; the theoretical slopes are the rows' (-1 for uniform, the integrand's
+ *    declared order for stratified), unknown when one row does not know it;
+ *    a sweep.csv written before the theory_slope column reads with it unknown,
+ *    and a row written with it reads back to the same bits.
  * Statistical checks: 4, family-wise level 0.01 (Sidak), seeds fixed. */
 #include <math.h>
 #include <stdlib.h>
@@ -27,6 +29,7 @@
 #include "core/stats.h"
 #include "integrands/integrand.h"
 #include "reports/analysis.h"
+#include "reports/csv.h"
 #include "tests/check.h"
 
 enum { STAT_CHECKS = 4 };
@@ -143,11 +146,12 @@ static void chi_square_noise(void)
           reps, acc.mean, truth, z, crit);
 }
 
-/* A row with known figures: variance V, cost c ns per sample. */
+/* A row with known figures: variance V, cost c ns per sample, the variance
+ * order the driver would record for it. */
 static mc_row make_row(const char *integrand, const char *estimator, uint64_t n, double v,
-                       double ns, double reference, double bias_t)
+                       double ns, double reference, double bias_t, double theory)
 {
-    mc_row r = {0};
+    mc_row r = {.theory_slope = theory};
     r.integrand = (char *)integrand;
     r.estimator = (char *)estimator;
     r.dim = 2;
@@ -186,11 +190,14 @@ static void figures(void)
         double n = (double)ns[i];
         /* uniform: V = 2/n, 10 ns; importance: V = 0.5/n, 20 ns (2x as efficient);
          * stratified: V = 1/n^2, 12 ns. */
-        rows[k++] = make_row(gauss, "uniform", ns[i], 2.0 / n, 10.0, 0.5, 0.3);
-        rows[k++] = make_row(gauss, "importance:technique=x", ns[i], 0.5 / n, 20.0, 0.5, -0.2);
+        rows[k++] = make_row(gauss, "uniform", ns[i], 2.0 / n, 10.0, 0.5, 0.3, -1.0);
+        /* importance: one row does not know its order, so neither does the series */
+        rows[k++] = make_row(gauss, "importance:technique=x", ns[i], 0.5 / n, 20.0, 0.5, -0.2,
+                             i == 1 ? NAN : -1.0);
         rows[k++] = make_row(gauss, "stratified:technique=uniform", ns[i], 1.0 / (n * n), 12.0,
-                             0.5, 0.1);
-        rows[k++] = make_row(other, "uniform", ns[i], 1.0 / n, 10.0, 2.0, i == 2 ? 12.0 : 0.0);
+                             0.5, 0.1, ig->stratified_slope);
+        rows[k++] = make_row(other, "uniform", ns[i], 1.0 / n, 10.0, 2.0, i == 2 ? 12.0 : 0.0,
+                             -1.0);
     }
     mc_analysis a;
     mc_status s = mc_analysis_build(rows, k, &a, &err);
@@ -208,6 +215,9 @@ static void figures(void)
     const mc_series *imp = &a.series[g->series[1]];
     check(close_to(imp->rel_efficiency, 2.0) && close_to(a.series[g->uniform].rel_efficiency, 1.0),
           "importance's efficiency / uniform's = %.15g (want 2)", imp->rel_efficiency);
+    check(isnan(imp->theory_slope) && !imp->slope_off,
+          "importance: a row without a theory leaves the series' theory unknown (%g)",
+          imp->theory_slope);
     double eff_u = 1.0 / (2.0 / 1024.0 * 1024.0 * 10e-9);
     const mc_series *u = &a.series[g->uniform];
     check(close_to(u->efficiency, eff_u) &&
@@ -242,6 +252,39 @@ static void figures(void)
     mc_integrand_free(ig);
 }
 
+static void theory_column(void)
+{
+    mc_row row = make_row("poly:k=2", "uniform", 16, 0.01, 5.0, 1.0 / 3.0, 0.1, -1.0);
+    char *text = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&text, &len);
+    fprintf(mem, "%s\n", mc_csv_header);
+    mc_csv_write_row(mem, &row);
+    fclose(mem);
+    mc_row *back = NULL;
+    size_t count = 0;
+    mc_error err;
+    mc_status s = mc_csv_parse("now.csv", text, len, &back, &count, &err);
+    check(s == MC_OK && count == 1 && back[0].theory_slope == -1.0,
+          "theory_slope is the last column and reads back (%g)", count ? back[0].theory_slope : 0);
+    for (size_t i = 0; i < count; i++)
+        mc_row_free(&back[i]);
+    free(back);
+    /* The same file without the column, as written before it existed. */
+    char *old = strstr(text, ",theory_slope\n");
+    memmove(old, old + strlen(",theory_slope"), strlen(old + strlen(",theory_slope")) + 1);
+    char *last = strrchr(text, ',');
+    last[0] = '\n';
+    last[1] = '\0';
+    s = mc_csv_parse("old.csv", text, strlen(text), &back, &count, &err);
+    check(s == MC_OK && count == 1 && isnan(back[0].theory_slope) && back[0].n == 16,
+          "a file without theory_slope reads, the theory unknown: %s", s ? err.msg : "ok");
+    for (size_t i = 0; i < count; i++)
+        mc_row_free(&back[i]);
+    free(back);
+    free(text);
+}
+
 int main(void)
 {
     level = mc_sidak(0.01, STAT_CHECKS);
@@ -249,5 +292,6 @@ int main(void)
     interval_coverage();
     chi_square_noise();
     figures();
+    theory_column();
     return check_summary();
 }

@@ -23,7 +23,12 @@
  * 6. Determinism: every column but the timing ones is identical with 1 and 2
  *    threads.
  * 7. MIS weights: they sum to 1; a zero pdf gets weight 0 with no 0/0; an
- *    infinite (delta) pdf takes all the weight under the power heuristic. */
+ *    infinite (delta) pdf takes all the weight under the power heuristic.
+ * 8. Variance orders (the theory of the report's slope test): -1 for every
+ *    estimator of independent samples; for stratified the integrand's declared
+ *    order on a near-cubic grid (n = 64 -> 8 x 8, 32 -> 8 x 4), unknown on a
+ *    lopsided one (n = 61, prime) or for a technique other than uniform; the
+ *    driver writes it into the row. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -376,9 +381,59 @@ static void test_grid(void)
     check(ok, "stratified grids: 32 -> 8x4, 4096 -> 64x64, 97 (prime) -> 97x1x1");
 }
 
+static void test_variance_orders(void)
+{
+    mc_integrand *ig = make_integrand("genz-gaussian:d=2");
+    if (!ig)
+        return;
+    bool independent = true;
+    for (const char *const *es = mc_estimators_default; *es; es++) {
+        mc_estimator *est = make_estimator(*es);
+        mc_plan *plan;
+        char why[256];
+        if (est && !mc_estimator_bind(est, ig, &plan, why, sizeof why) && plan) {
+            if (strcmp(est->type->name, "stratified"))
+                independent = independent && mc_estimator_variance_order(est, plan, ig, 64) == -1.0;
+            mc_estimator_free_plan(plan);
+        }
+        mc_estimator_free(est);
+    }
+    check(independent, "every applicable estimator but stratified declares order -1");
+    mc_estimator *est = make_estimator("stratified");
+    mc_plan *plan = est ? bind(est, ig) : NULL;
+    if (plan) {
+        double o64 = mc_estimator_variance_order(est, plan, ig, 64);
+        double o32 = mc_estimator_variance_order(est, plan, ig, 32);
+        double o61 = mc_estimator_variance_order(est, plan, ig, 61);
+        check(o64 == ig->stratified_slope && o32 == ig->stratified_slope && isnan(o61) &&
+                  ig->stratified_slope < -1.0,
+              "stratified on %s: order %g at n = 64, %g at 32, %g at 61 (declared %g)",
+              ig->canonical, o64, o32, o61, ig->stratified_slope);
+        mc_row row;
+        if (run(ig, est, plan, 64, 4, 1, &row)) {
+            check(row.theory_slope == o64, "the driver records the order in the row (%g)",
+                  row.theory_slope);
+            mc_row_free(&row);
+        }
+    }
+    mc_estimator_free_plan(plan);
+    mc_estimator_free(est);
+    mc_integrand_free(ig);
+    ig = make_integrand("phong");
+    est = ig ? make_estimator("stratified:technique=phong-lobe") : NULL;
+    plan = est ? bind(est, ig) : NULL;
+    if (plan)
+        check(isnan(mc_estimator_variance_order(est, plan, ig, 64)),
+              "stratified by a technique other than uniform: order unknown");
+    mc_estimator_free_plan(plan);
+    mc_estimator_free(est);
+    mc_integrand_free(ig);
+}
+
 int main(void)
 {
     test_grid();
+    test_variance_orders();
     test_mis_weights();
     test_roulette_identity();
     test_determinism();

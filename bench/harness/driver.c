@@ -203,6 +203,7 @@ mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_
     row->rays_camera = counters.rays_camera;
     row->rays_shadow = counters.rays_shadow;
     row->rays_brdf = counters.rays_brdf;
+    row->theory_slope = mc_estimator_variance_order(est, plan, ig, (size_t)opt->n);
     free(y);
     return MC_OK;
 }
