@@ -43,3 +43,4 @@ test('pixel-effects', executable('test_pixel_effects', 'test_pixel_effects.c', d
 test('pixel-effects-render', executable('test_pixel_effects_render', 'test_pixel_effects_render.c',
   dependencies: mcvar_dep), args: [meson.current_source_dir() / 'pbrt_real'],
   timeout: 300)
+test('check-layers', find_program('check_layers.sh'), args: [meson.project_source_root()])
