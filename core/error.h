@@ -2,7 +2,7 @@
  *
  * Every function that can fail on user input returns an mc_status and, when it
  * fails, writes one line into an mc_error that names what is wrong. The status
- * values are the process exit codes of the `mcvar` command (DESIGN.md, "Command
+ * values are the process exit codes of the `mcvar` command (docs/DESIGN.md, "Command
  * line"), so the driver can return them unchanged. */
 #ifndef MC_ERROR_H
 #define MC_ERROR_H

@@ -4,13 +4,13 @@
  * generators", ACM TOMS 2021): 256 bits of state, period 2^256 - 1. Its lowest
  * bits are weak, so doubles take the top 53 bits: (x >> 11) * 2^-53, which lies
  * in [0, 1 - 2^-53], strictly below 1. Chosen over PCG32 by measurement
- * (bench/rng_choice.c prints both on this machine): one double from xoshiro256+
- * needs one 64-bit step; PCG32 needs two 32-bit outputs.
+ * (bench/perf/bench_rng.c prints both on this machine): one double from
+ * xoshiro256+ needs one 64-bit step; PCG32 needs two 32-bit outputs.
  *
- * Seeding (DESIGN.md, "Randomness and determinism"): the state of a replicate is
- * four SplitMix64 outputs from a key that hashes (base seed, the cell's canonical
- * spec, replicate index, stream). Never thread ids: the same replicate gets the
- * same numbers whichever thread runs it. */
+ * Seeding (docs/DESIGN.md, "Randomness and determinism"): the state of a
+ * replicate is four SplitMix64 outputs from a key that hashes (base seed, the
+ * cell's canonical spec, replicate index, stream). Never thread ids: the same
+ * replicate gets the same numbers whichever thread runs it. */
 #ifndef MC_RNG_H
 #define MC_RNG_H
 

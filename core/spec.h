@@ -6,7 +6,7 @@
  *
  * e.g. `genz-gaussian:d=4,a=[5,5,2,2],u=0.5` or `mis:heuristic=power,techniques=[a,b]`.
  * An item is any run of characters other than `,[]=` with surrounding blanks
- * trimmed, so paths (`scene=scenes/x.pbrt`) are items too. Typed accessors check
+ * trimmed, so paths (`scene=scenes/veach-mis.pbrt`) are items too. Typed accessors check
  * ranges and say which key is wrong; mc_spec_check_keys rejects unknown keys.
  * Every thing built from a spec writes a canonical spec back (every parameter
  * spelled out, reals in shortest round-trip form) through mc_strbuf, so that a

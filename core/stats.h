@@ -5,7 +5,7 @@
  *   n = na + nb, delta = mean_b - mean_a,
  *   mean = mean_a + delta * nb / n,  M2 = M2a + M2b + delta^2 na nb / n.
  * It never forms sum(x^2) - n mean^2, which cancels catastrophically when the
- * spread is small beside the mean (tests/test_stats.c shows both). Quantiles come
+ * spread is small beside the mean (tests/test_core.c shows both). Quantiles come
  * from GSL's cumulative distribution functions, not from hand-written code. */
 #ifndef MC_STATS_H
 #define MC_STATS_H

@@ -1,8 +1,9 @@
 /* warp.c: the sampling warps of warp.h, pure functions of u in [0,1)^2.
  *
- * Derivations follow the cs348b lecture (reference/): the naive (theta, phi)
- * hemisphere with its sin(theta) Jacobian, theta = arccos(xi) for the uniform
- * hemisphere, the cone by inverting its cdf, the Phong lobe by inverting
+ * Derivations follow Hanrahan, "Monte Carlo Integration" (CS348B lecture
+ * notes, Stanford University, 2003): the naive (theta, phi) hemisphere with
+ * its sin(theta) Jacobian, theta = arccos(xi) for the uniform hemisphere, the
+ * cone by inverting its cdf, the Phong lobe by inverting
  * (cos theta)^(n+1), and Shirley's concentric disk (Shirley and Chiu 1997).
  * Edge handling follows pbrt-v4 util/sampling.h: 1 - cos(theta) is carried as
  * its own number (x below) so that narrow cones and sharp lobes keep their
@@ -79,7 +80,7 @@ mc_vec3 mc_from_axis(mc_vec3 world, mc_vec3 axis)
 
 /* ---- Hemispheres ------------------------------------------------------- */
 
-/* The lecture's naive map: (theta, phi) uniform on [0, pi/2] x [0, 2 pi] has
+/* Hanrahan's naive map: (theta, phi) uniform on [0, pi/2] x [0, 2 pi] has
  * density 1/pi^2 there, and dOmega = sin(theta) dtheta dphi, so the density per
  * steradian is 1 / (pi^2 sin theta): correct, but it crowds the pole. */
 mc_vec3 mc_sample_hemisphere_naive(mc_vec2 u)
@@ -104,7 +105,7 @@ mc_vec2 mc_invert_hemisphere_naive(mc_vec3 w)
 }
 
 /* Uniform by solid angle: p = c on the hemisphere, 1 = 2 pi c, so p = 1/(2 pi);
- * the marginal of cos theta is uniform on [0, 1]: cos theta = xi (the lecture's
+ * the marginal of cos theta is uniform on [0, 1]: cos theta = xi (Hanrahan's
  * theta = arccos xi), phi = 2 pi xi'. */
 mc_vec3 mc_sample_hemisphere_uniform(mc_vec2 u)
 {

@@ -8,19 +8,20 @@
  *   through mc_onb_from_normal (Duff et al. 2017), so any axis (including -z)
  *   works.
  * - Every pdf is 0 outside the warp's support, never NaN or Inf, except the
- *   lecture's naive hemisphere whose solid-angle pdf 1/(pi^2 sin theta) diverges
- *   at the pole by nature (it returns +Inf only at sin theta == 0 exactly).
+ *   naive hemisphere (Hanrahan 2003, below) whose solid-angle pdf
+ *   1/(pi^2 sin theta) diverges at the pole by nature (it returns +Inf only at
+ *   sin theta == 0 exactly).
  * - u may be 0 and up to 1 - 2^-53; outputs stay finite and directions unit.
  * - Supports are closed, with a slack of 1e-14 in cos theta (or in r^2 for the
  *   disk): a rotation to an axis and back rounds a boundary sample by ~1e-17,
  *   and it must keep its pdf. pdfs take directions in the warp's own frame
  *   (mc_from_axis first for another axis).
  *
- * Maths: cs348b 2003 lecture (reference/), pbrt-v4 chapter A.5 and
- * util/sampling.h, Shirley and Chiu 1997 (concentric disk), Heitz 2019 (the
- * triangle map), Duff et al. 2017 (orthonormal basis), Walker 1977 / Vose 1991
- * (alias table). core/warp_table.h names these warps for `mcvar warp` and the
- * chi-square tests. */
+ * Maths: Hanrahan, "Monte Carlo Integration" (CS348B lecture notes, Stanford
+ * University, 2003), pbrt-v4 chapter A.5 and util/sampling.h, Shirley and Chiu
+ * 1997 (concentric disk), Heitz 2019 (the triangle map), Duff et al. 2017
+ * (orthonormal basis), Walker 1977 / Vose 1991 (alias table). core/warp_table.h
+ * names these warps for `mcvar warp` and the chi-square tests. */
 #ifndef MC_WARP_H
 #define MC_WARP_H
 
@@ -36,7 +37,7 @@ typedef struct mc_vec2 {
 void mc_onb_from_normal(mc_vec3 n, mc_vec3 *t, mc_vec3 *b);
 
 /* Hemispheres about +z (mc_to_axis / mc_from_axis below turn them to any axis). */
-/* The lecture's naive map: theta = pi/2 u0, phi = 2 pi u1. pdf in solid angle
+/* Hanrahan's naive map: theta = pi/2 u0, phi = 2 pi u1. pdf in solid angle
  * 1 / (pi^2 sin theta). */
 mc_vec3 mc_sample_hemisphere_naive(mc_vec2 u);
 double mc_hemisphere_naive_pdf(mc_vec3 w);

@@ -471,7 +471,7 @@ static mc_vec2 sphere_cone_invert(const mc_warp *w, mc_vec3 x)
 
 static const mc_warp_type hemisphere_naive_type = {
     "hemisphere-naive",
-    "the lecture's (theta, phi) uniform in [0, pi/2] x [0, 2 pi]; pdf 1/(pi^2 sin theta)",
+    "the naive (theta, phi) uniform in [0, pi/2] x [0, 2 pi]; pdf 1/(pi^2 sin theta)",
     axis_params, 3, true, true, naive_setup, naive_sample, naive_pdf, naive_invert,
 };
 static const mc_warp_type hemisphere_uniform_type = {

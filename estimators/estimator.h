@@ -1,4 +1,4 @@
-/* estimator.h: the estimator table (DESIGN.md, "The integrand model").
+/* estimator.h: the estimator table (docs/DESIGN.md, "The integrand model").
  *
  * An estimator turns n inner evaluations of an integrand into one estimate of
  * its integral. It reads only integrands/integrand.h. One file per estimator

@@ -1,6 +1,7 @@
 /* importance.c: importance sampling, (1/n) sum f(x_i)/p(x_i) with x_i ~ p, one
- * technique of the integrand (lecture, "Importance Sampling"; unbiased wherever
- * p > 0 on the support of f). Default: the integrand's preferred technique. */
+ * technique of the integrand (Hanrahan, "Monte Carlo Integration", 2003,
+ * "Importance Sampling"; unbiased wherever p > 0 on the support of f). Default:
+ * the integrand's preferred technique. */
 #include "estimators/estimator.h"
 #include "estimators/one_sample.h"
 

@@ -1,11 +1,12 @@
 /* mis.c: multiple importance sampling (Veach and Guibas 1995; Veach's thesis
- * ch. 9; lecture, "Multiple Importance Sampling"). Techniques i = 1..T take n_i
+ * ch. 9; Hanrahan, "Monte Carlo Integration", 2003, "Multiple Importance
+ * Sampling"). Techniques i = 1..T take n_i
  * samples each (sum n_i = n) and
  *
  *   F = sum_i (1/n_i) sum_j w_i(x_ij) f(x_ij) / p_i(x_ij),
  *
  * unbiased whenever the weights sum to 1 wherever f != 0. With q_k = n_k p_k(x):
- *   balance  w_i = q_i / sum_k q_k                   (the lecture's)
+ *   balance  w_i = q_i / sum_k q_k                   (Hanrahan's)
  *   power    w_i = q_i^b / sum_k q_k^b               (b = beta, default 2)
  *   maximum  w_i = 1 if q_i is the largest, else 0   (ties share equally)
  *   cutoff   w_i = q_i / sum_{q_k >= a max q} q_k if q_i >= a max q, else 0

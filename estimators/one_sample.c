@@ -1,5 +1,6 @@
 /* one_sample.c: the batched one-sample estimator F = term + f(x)/p(x)
- * (lecture: "Review: Basic MC Estimator" and "Importance Sampling"). */
+ * (Hanrahan, "Monte Carlo Integration", 2003: "Review: Basic MC Estimator"
+ * and "Importance Sampling"). */
 #include "one_sample.h"
 
 #include <math.h>

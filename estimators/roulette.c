@@ -1,5 +1,6 @@
-/* roulette.c: Russian roulette on the expensive factor (lecture, "Improving
- * Efficiency: Russian Roulette"; Arvo and Kirk 1990). For f = c v with v in
+/* roulette.c: Russian roulette on the expensive factor (Hanrahan, "Monte
+ * Carlo Integration", 2003, "Improving Efficiency: Russian Roulette"; Arvo and
+ * Kirk 1990). For f = c v with v in
  * [0, 1] costly (a shadow ray): evaluate the cheap weight w = c/p, continue with
  * probability q = min(1, |w| / threshold), and if continued, evaluate v and
  * weight by 1/q:  E[F] = q (c v / p) / q + (1 - q) 0 = E[f/p].

@@ -1,4 +1,5 @@
-/* splitting.c: splitting (lecture, "Improving Efficiency: Splitting"):
+/* splitting.c: splitting (Hanrahan, "Monte Carlo Integration", 2003,
+ * "Improving Efficiency: Splitting"):
  *
  *   I ~ (1/N_o) sum_j [ term(c_j) + (1/k_j) sum_{i=1..k_j} f(c_j, x_ji) / p(x_ji) ]
  *

@@ -1,5 +1,6 @@
 /* stratified.c: jittered stratified sampling over all primary dimensions
- * (lecture, "Stratified Sampling"; Mitchell 1996). The unit cube of the
+ * (Hanrahan, "Monte Carlo Integration", 2003, "Stratified Sampling"; Mitchell
+ * 1996). The unit cube of the
  * d = d_outer + dim_u primary numbers is cut into a grid of n cells,
  * k_1 x ... x k_d = n, one jittered sample per cell; the estimate is the mean of
  * the n one-sample values. Each cell has volume 1/n, so the estimate is unbiased,

@@ -1,6 +1,7 @@
-/* uniform.c: the basic Monte Carlo estimator, (measure / n) sum f(x_i) with
- * x_i uniform over the domain (technique 0); lecture, "Review: Basic MC
- * Estimator". For a nested integrand each evaluation gets its own outer sample. */
+/* uniform.c: the basic Monte Carlo estimator, (measure / n) sum f(x_i) with x_i
+ * uniform over the domain (technique 0); Hanrahan, "Monte Carlo Integration",
+ * 2003, "Review: Basic MC Estimator". For a nested integrand each evaluation
+ * gets its own outer sample. */
 #include "estimators/estimator.h"
 #include "estimators/one_sample.h"
 

@@ -1,4 +1,4 @@
-/* integrand.h: the integrand model (DESIGN.md, "The integrand model").
+/* integrand.h: the integrand model (docs/DESIGN.md, "The integrand model").
  *
  * Every integrand is a nested integral
  *

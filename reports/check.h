@@ -1,4 +1,4 @@
-/* check.h: CI variance bounds (DESIGN.md, "CI bounds"): the bounds file, the
+/* check.h: CI variance bounds (docs/DESIGN.md, "CI bounds"): the bounds file, the
  * tests `mcvar check` applies, and `mcvar bounds`, which writes a bounds file
  * from a large-M baseline sweep. check.c's header gives the statistics.
  *

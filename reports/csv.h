@@ -1,4 +1,4 @@
-/* csv.h: sweep.csv, the columns of DESIGN.md in order, RFC 4180, `.` decimals,
+/* csv.h: sweep.csv, the columns of docs/DESIGN.md in order, RFC 4180, `.` decimals,
  * %.17g for measurements, then the diagnostic columns (README, "sweep.csv").
  * The writer goes through a temporary file and a rename (core/file.h), so a
  * reader never sees a partial file; the reader reports FILE:LINE:COL for

@@ -79,7 +79,7 @@ static void put_range(mc_strbuf *md, const char *what, uint64_t lo, uint64_t hi)
 }
 
 /* The floating-point mode the sweep ran in: subnormals flushed or kept
- * (issue 7: results are compared with flush-to-zero on and off). */
+ * (tests/test_stability.c compares results with flush-to-zero on and off). */
 static const char *float_mode(void)
 {
 #if defined(__x86_64__) || defined(__i386__)

@@ -1,7 +1,7 @@
 /* row.h: one cell's results, the unit every report reads.
  *
  * A row is what the driver measured for (integrand, estimator, n): the columns
- * of sweep.csv in DESIGN.md's order (reports/csv.c writes and reads them; the
+ * of sweep.csv in docs/DESIGN.md's order (reports/csv.c writes and reads them; the
  * README documents each). Nothing in reports/ runs an estimator: rows flow one
  * way, from bench/ to the writers. */
 #ifndef MC_ROW_H

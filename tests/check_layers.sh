@@ -49,12 +49,12 @@ printf '#include "core/a.h"\n' >"$scratch/reports/ok.c"
 printf '#include "integrands/integrand.h"\n#include "core/a.h"\n' >"$scratch/estimators/ok.c"
 printf '#include "core/a.h"\n  #  include "estimators/estimators.h"\n' >"$scratch/reports/up.c"
 printf '#include "reports/row.h"\n' >"$scratch/core/up.h"
-planted=$(check "$scratch")
-if [ $? = 0 ] || [ "$(printf '%s\n' "$planted" | grep -c .)" != 2 ] ||
-   ! printf '%s\n' "$planted" | grep -q '^reports/up.c:2: reports -> estimators' ||
-   ! printf '%s\n' "$planted" | grep -q '^core/up.h:1: core -> reports'; then
+scratch_found=$(check "$scratch")
+if [ $? = 0 ] || [ "$(printf '%s\n' "$scratch_found" | grep -c .)" != 2 ] ||
+   ! printf '%s\n' "$scratch_found" | grep -q '^reports/up.c:2: reports -> estimators' ||
+   ! printf '%s\n' "$scratch_found" | grep -q '^core/up.h:1: core -> reports'; then
   echo "FAIL the checker misses planted upward includes; it found:"
-  printf '%s\n' "$planted"
+  printf '%s\n' "$scratch_found"
   exit 1
 fi
 echo "ok   the checker finds the two includes planted in a scratch tree"

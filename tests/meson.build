@@ -44,3 +44,4 @@ test('pixel-effects-render', executable('test_pixel_effects_render', 'test_pixel
   dependencies: mcvar_dep), args: [meson.current_source_dir() / 'pbrt_real'],
   timeout: 300)
 test('check-layers', find_program('check_layers.sh'), args: [meson.project_source_root()])
+test('check-refs', find_program('check_refs.sh'), args: [meson.project_source_root()])

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# test_bad_input.sh: the bad-input corpus of issue 7.
+# test_bad_input.sh: the bad-input corpus (tests/bad_input/README.md).
 #
 # Every case must exit 2 (usage or input error), say FILE:LINE:COL: where a
 # file is at fault, and leave no output file behind: each runs in a fresh
@@ -124,7 +124,7 @@ done <"$corpus/commands.txt"
 if [ "$cases" -ge 40 ] && [ "$scene_files" -ge 40 ]; then
   ok "the corpus has $cases cases ($scene_files scene files, each run by info and render)"
 else
-  bad "the corpus has only $cases cases ($scene_files scene files); issue 7 asks for at least 40"
+  bad "the corpus has only $cases cases ($scene_files scene files); it is meant to hold at least 40"
 fi
 [ "$xfailed" = 0 ] || echo "($xfailed known failures, listed in $corpus/known_failures.txt)"
 echo "$passed passed, $failed failed"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# test_cli.sh: the sweep command line (issue 2).
+# test_cli.sh: the sweep command line.
 # - Determinism: the same sweep with -t 1 and -t 2 gives byte-identical CSV once
 #   the timing columns are zeroed (csv_untimed).
 # - Bad input: each class exits 2 (3 for an unwritable folder) with a one-line

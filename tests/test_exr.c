@@ -1,4 +1,4 @@
-/* test_exr.c: the EXR writer and reader (reports/exr.h), and the image that
+/* test_exr.c: the EXR writer and reader (core/exr.h), and the image that
  * `mcvar render` writes.
  *
  * Theory checked (deterministic: ZIP compression is lossless and FLOAT

@@ -12,7 +12,7 @@
  *    case (1e-9 for smooth integrands). Where theory says a second moment is
  *    infinite the closed form must be +Inf, and finite everywhere else.
  * 2. Genz families at d = 1, 2, 5, 10: the closed forms against the definitions
- *    in DESIGN.md, re-implemented here: products of 1-D quadratures for the
+ *    in docs/DESIGN.md, re-implemented here: products of 1-D quadratures for the
  *    product families, the complex product prod (int cos(a x) + i int sin(a x))
  *    for oscillatory, and for corner-peak the Laplace form
  *      E[(1 + a.x)^-m] = Gamma(m)^-1 int_0^inf s^(m-1) e^-s prod_i (1 - e^(-a_i s))/(a_i s) ds
@@ -371,7 +371,7 @@ typedef struct genz_case {
     double a[10], u[10];
 } genz_case;
 
-/* f(x) exactly as DESIGN.md's table defines it. */
+/* f(x) exactly as docs/DESIGN.md's table defines it. */
 static double genz_definition(const genz_case *g, const double *x)
 {
     double s = 0.0, p = 1.0;

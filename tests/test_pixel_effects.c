@@ -1,6 +1,6 @@
 /* test_pixel_effects.c: the effect set of each built-in scene, its layout as
  * `mcvar info` prints it, and that the pixel integrand spends dimensions and
- * rays only on the effects present (DESIGN.md, "Pixels and scenes"); the
+ * rays only on the effects present (docs/DESIGN.md, "Pixels and scenes"); the
  * geometry of the thin lens and of motion blur.
  *
  * Theory checked (all deterministic: counts and geometry):

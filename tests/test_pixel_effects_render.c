@@ -1,6 +1,6 @@
 /* test_pixel_effects_render.c: rendered pixels under each effect against
  * their theory: the thin lens, motion blur, stratified antialiasing, and a
- * scene in the style of real pbrt-v4 files (issue 5).
+ * scene in the style of real pbrt-v4 files.
  *
  * Theory checked (fixed seeds; t-tests at alpha = 1e-3 with a Sidak
  * correction over every statistical test of the suite):

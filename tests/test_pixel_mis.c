@@ -1,7 +1,7 @@
 /* test_pixel_mis.c: on veach-mis, multiple importance sampling has a lower
  * image MSE than light-only and BRDF-only sampling at equal spp (Veach 1997,
- * fig. 9.2; lecture: "Multiple Importance Sampling: better than either of the
- * two strategies alone").
+ * fig. 9.2; Hanrahan, "Monte Carlo Integration", 2003: "Multiple Importance
+ * Sampling: better than either of the two strategies alone").
  *
  * Theory checked: every estimator here is unbiased (test_pixel_scenes), so an
  * image's MSE is the sum over pixels of the variance of one estimate,

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# test_resume.sh: sweeps lose nothing (issue 7). A sweep is killed (SIGKILL or
+# test_resume.sh: sweeps lose nothing. A sweep is killed (SIGKILL or
 # SIGINT, alternating) at several pseudo-random moments; `mcvar sweep --resume
 # DIR` finishes it, and the final sweep.csv equals an uninterrupted run's byte
 # for byte once the timing columns are zeroed. The kill moments come from a

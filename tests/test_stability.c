@@ -1,4 +1,4 @@
-/* test_stability.c: the hard-case suite of issue 7, cases 1-16 and 20 (the
+/* test_stability.c: the hard-case suite, cases 1-16 and 20 (the
  * cases that need the renderer, 17-19, are in test_stability_pixel.c).
  *
  * Each case prints one line naming its input, the failure it guards against
@@ -1318,7 +1318,7 @@ static void case_denormals(void)
 
 int main(void)
 {
-    printf("test_stability: issue 7 hard cases 1-16 and 20; statistical checks: %d at "
+    printf("test_stability: hard cases 1-16 and 20; statistical checks: %d at "
            "family-wise alpha 1e-3 (Sidak), |z| <= %.3f%s\n",
            STAT_TESTS, z_crit(), SANITIZED ? "; AddressSanitizer build" : "");
     case_concentric_center();

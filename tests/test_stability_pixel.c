@@ -1,4 +1,4 @@
-/* test_stability_pixel.c: the hard cases of issue 7 that need the renderer,
+/* test_stability_pixel.c: the hard cases that need the renderer,
  * 17-19, on hand-written scenes (mc_scene_load_string) and on cornell-direct,
  * and the renderer's side of case 3 (its sphere emitter from inside).
  *
@@ -747,7 +747,7 @@ static void case_inside_sphere_emitter(void)
 
 int main(void)
 {
-    printf("test_stability_pixel: issue 7 hard cases 3 (emitter), 17-19; t-tests: %d at family-wise alpha "
+    printf("test_stability_pixel: hard cases 3 (emitter), 17-19; t-tests: %d at family-wise alpha "
            "1e-3 (Sidak)\n", STAT_TESTS);
     case_inside_sphere_emitter();
     case_degenerate();

@@ -1,5 +1,5 @@
 /* driver.c: running the M replicates of a cell and reducing them to a row
- * (DESIGN.md, "Statistics of a cell").
+ * (docs/DESIGN.md, "Statistics of a cell").
  *
  * Replicate j of a cell draws from generators seeded by (base seed, the cell's
  * canonical key, j), never by thread, and its estimate lands in slot j; the

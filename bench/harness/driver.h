@@ -1,5 +1,5 @@
 /* driver.h: running cells. A cell is (integrand, estimator, n) measured over M
- * replicates (DESIGN.md, "Statistics of a cell"). The driver is the only place
+ * replicates (docs/DESIGN.md, "Statistics of a cell"). The driver is the only place
  * that runs estimators; reports read the rows it produces. */
 #ifndef MC_DRIVER_H
 #define MC_DRIVER_H

@@ -1,6 +1,7 @@
 /* bench_disk.c: what a uniform point on the unit disk costs, by rejection from
- * the square against Shirley and Chiu's concentric map and the polar map (the
- * lecture asks "why not just use rejection sampling?").
+ * the square against Shirley and Chiu's concentric map and the polar map (Hanrahan,
+ * "Monte Carlo Integration", 2003, asks "why not just use rejection
+ * sampling?").
  *
  * Each method draws its uniforms from xoshiro256+ (core/rng.h) and goes
  * through the core/warp.h function as callers use it: the concentric and

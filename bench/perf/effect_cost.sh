@@ -1,6 +1,6 @@
 #!/bin/sh
 # effect_cost.sh MCVAR: the time per pixel of one scene with all its effects
-# and with each effect removed (issue 5), each printed as a ratio to the
+# and with each effect removed, each printed as a ratio to the
 # full scene measured in the same run. The scene: a plane (glossy) under a
 # quad light and a point light, a small occluder that moves over the shutter,
 # a thin lens and a box filter; 32 x 32 pixels, mcvar render -e mis --spp 64

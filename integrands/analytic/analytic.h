@@ -1,4 +1,4 @@
-/* analytic.h: the built-in analytic integrand families (issue 2), one file each
+/* analytic.h: the built-in analytic integrand families, one file each
  * in integrands/analytic/, listed by integrands/registry.c.
  *
  * Every family knows its integral exactly (stderr 0) and, per technique, the

@@ -1,6 +1,6 @@
 /* broad_narrow.c: a broad and a narrow component on [0,1], one technique
- * matched to each, for multiple importance sampling (lecture, "Multiple
- * Importance Sampling"; Veach and Guibas 1995):
+ * matched to each, for multiple importance sampling (Hanrahan, "Monte Carlo
+ * Integration", 2003, "Multiple Importance Sampling"; Veach and Guibas 1995):
  *
  *   f(x) = (1 - m) p_b(x) + m p_n(x),   I = 1,
  *

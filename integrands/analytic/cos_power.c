@@ -4,7 +4,7 @@
  *   I = 2 pi int_0^1 z^n dz = 2 pi/(n+1).
  *
  * Techniques and the second moments int f^2/p dw of the one-sample estimator
- * (lecture, "Sampling BRDFs"; core/warp.h):
+ * (Hanrahan, "Monte Carlo Integration", 2003, "Sampling BRDFs"; core/warp.h):
  *   uniform      p = 1/(2 pi):            4 pi^2/(2n+1)
  *   cosine       p = z/pi:                pi^2/n, infinite at n = 0 (int dz/z)
  *   phong-lobe   p = (n+1)/(2 pi) z^n:    I^2, exact importance sampling (f/p = I)

@@ -5,8 +5,9 @@
  * a 2-D integrand with a discontinuity along a curve. The disk must lie inside
  * the square, so I = pi r^2 exactly, and E[f^2] = I because f^2 = f. Jittered
  * strata cut by the circle keep a variance of order one each and there are
- * O(sqrt n) of them: Var = O(n^-1.5) = O(n^-(1 + 1/d)) with d = 2 (the lecture's
- * stratified-sampling slide). Default: r = 0.3 at c = (0.5, 0.5). */
+ * O(sqrt n) of them: Var = O(n^-1.5) = O(n^-(1 + 1/d)) with d = 2 (Hanrahan,
+ * "Monte Carlo Integration", 2003, "Stratified Sampling"). Default: r = 0.3 at
+ * c = (0.5, 0.5). */
 #include "integrands/analytic/analytic.h"
 #include "integrands/analytic/analytic_common.h"
 

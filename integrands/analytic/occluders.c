@@ -1,6 +1,6 @@
 /* occluders.c: a factorized integrand f = c v on [0,1)^2 whose v is costly,
- * the analytic stand-in for direct lighting with shadow rays (lecture,
- * "Russian Roulette"):
+ * the analytic stand-in for direct lighting with shadow rays (Hanrahan,
+ * "Monte Carlo Integration", 2003, "Russian Roulette"):
  *
  *   c(x, y) = 4 x y                   (the cheap factor: an unoccluded falloff)
  *   v(x, y) = 0 inside any of K disks, 1 elsewhere (the "shadow ray")

@@ -1,6 +1,7 @@
 /* phong.c: the reflected-radiance integrand of a diffuse + normalized Phong
  * BRDF under uniform white light, viewed along the normal (+z), so that the
- * specular lobe is about the normal too (lecture, "Sampling BRDFs"):
+ * specular lobe is about the normal too (Hanrahan, "Monte Carlo
+ * Integration", 2003, "Sampling BRDFs"):
  *
  *   f(w) = cos theta * (kd/pi + ks (n+2)/(2 pi) cos^n theta),   w on the hemisphere.
  *

@@ -1,5 +1,6 @@
-/* poly.c: f(x) = x^k on [0,1], k an integer >= 0 (the lecture's basic
- * estimator on the simplest smooth integrand).
+/* poly.c: f(x) = x^k on [0,1], k an integer >= 0 (the basic
+ * estimator of Hanrahan, "Monte Carlo Integration", 2003, on the simplest
+ * smooth integrand).
  *
  *   I = 1/(k+1),   E[f^2] = 1/(2k+1)   (uniform sampling)
  *

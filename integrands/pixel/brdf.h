@@ -10,7 +10,8 @@
  *   normalization the specular lobe reflects exactly ks at normal incidence
  *   (the integral of its cos-weighted value over the hemisphere). Sampled as a
  *   mixture: the cosine lobe with probability P_d, the Phong lobe cos^n alpha
- *   about the mirror direction (lecture: "Sampling a Phong Lobe") with 1 - P_d;
+ *   about the mirror direction (Hanrahan, "Monte Carlo Integration", 2003:
+ *   "Sampling a Phong Lobe") with 1 - P_d;
  *   P_d = w.kd / (w.kd + w.ks) for the channel weights w of the quantity being
  *   integrated, so that a black lobe in that channel is never sampled.
  *

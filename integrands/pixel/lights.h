@@ -1,5 +1,6 @@
-/* lights.h: the emitters of a scene, sampled for direct lighting (lecture:
- * "Applications: Direct Lighting", "Sampling light sources").
+/* lights.h: the emitters of a scene, sampled for direct lighting (Hanrahan,
+ * "Monte Carlo Integration", 2003: "Applications: Direct Lighting", "Sampling
+ * light sources").
  *
  *   L(x, wo) = int_H f Li cos theta dw
  *            = sum_l int_{A_l} f Le cos theta cos theta_l / |x - x_l|^2 V dA.

@@ -2693,7 +2693,7 @@ static void scene_defaults(mc_scene *sc)
     sc->camera.shutter_close = 1;
     sc->xres = 1280;
     sc->yres = 720;
-    /* With no PixelFilter the box of radius 0.5 (issue 5: "box by default");
+    /* With no PixelFilter the box of radius 0.5 (docs/DESIGN.md, "Pixels and scenes");
      * pbrt-v4's own default is its Gaussian. */
     sc->filter = (mc_filter){MC_FILTER_BOX, {0.5, 0.5}, 0.5, 1.0 / 3.0, 1.0 / 3.0};
     sc->pixel_samples = 16;

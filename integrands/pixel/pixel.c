@@ -1,8 +1,9 @@
 /* pixel.c: the pixel integrand (pixel.h): outer stage = camera sample and
  * first hit; inner stage = direct lighting over the hemisphere in solid angle,
  * with the techniques uniform, cosine, brdf, light and light-solid-angle, and
- * the factorization f = c * V (lecture: "Applications: Direct Lighting",
- * "Sampling Strategies", "Multiple Importance Sampling").
+ * the factorization f = c * V (Hanrahan, "Monte Carlo Integration", 2003:
+ * "Applications: Direct Lighting", "Sampling Strategies", "Multiple Importance
+ * Sampling").
  *
  * Why the light techniques' densities are consistent with the directional
  * ones: x carries the emitter point y. A light sample at y on emitter A that

@@ -1,5 +1,6 @@
-/* pixel.h: rendered direct-lighting pixels as integrands (DESIGN.md, "Pixels
- * and scenes"; lecture: "Applications: Direct Lighting").
+/* pixel.h: rendered direct-lighting pixels as integrands (docs/DESIGN.md,
+ * "Pixels and scenes"; Hanrahan, "Monte Carlo Integration", 2003:
+ * "Applications: Direct Lighting").
  *
  *   pixel:scene=NAME|PATH,x=X,y=Y[,channel=y|r|g|b][,spp=N]
  *
@@ -35,16 +36,16 @@
  * which is the factorization roulette uses. When the scene has no occluders
  * (the effect set, below) V is 1 and no shadow ray is traced.
  *
- * Effects (DESIGN.md): derived from the scene (mc_pixel_effects_at). The
- * outer stage has, in this order, 2 numbers for antialiasing (more than one
- * sample per pixel over a filter of non-zero radius), 2 for depth of field (a
- * lens of non-zero radius), 1 for motion blur (a moving camera or shape over
- * an open shutter): with none, d_outer is 0, the camera ray is traced once at
- * creation and the outer stage is deterministic (the pixel centre). The
- * samples per pixel are the scene's Sampler pixelsamples unless the spec's
- * `spp` says otherwise (`mcvar render --spp` passes it when it changes the
- * rule). With no area light the inner integral is 0 and every technique
- * consumes 0 numbers.
+ * Effects (docs/DESIGN.md, "Pixels and scenes"): derived from the scene
+ * (mc_pixel_effects_at). The outer stage has, in this order, 2 numbers for
+ * antialiasing (more than one sample per pixel over a filter of non-zero
+ * radius), 2 for depth of field (a lens of non-zero radius), 1 for motion blur
+ * (a moving camera or shape over an open shutter): with none, d_outer is 0, the
+ * camera ray is traced once at creation and the outer stage is deterministic
+ * (the pixel centre). The samples per pixel are the scene's Sampler
+ * pixelsamples unless the spec's `spp` says otherwise (`mcvar render --spp`
+ * passes it when it changes the rule). With no area light the inner integral is
+ * 0 and every technique consumes 0 numbers.
  *
  * Shadow rays (the occluder rule, pixel_scene.c): a shadow ray from a
  * receiver shape toward a light (an emitting shape or a point light) is

@@ -1,5 +1,6 @@
-/* render.h: the camera and first-hit stage shared by the pixel integrand
- * (pixel.c) and the scene cache (pixel_scene.c: analytic references, info).
+/* render.h: the camera and first-hit stage (camera.c) shared by the pixel
+ * integrand (pixel.c) and the scene cache (pixel_scene.c: analytic references,
+ * info).
  * Internal to integrands/pixel/.
  *
  * Camera: pbrt-v4's perspective camera. The screen window is [-a, a] x [-1, 1]
@@ -61,7 +62,7 @@ bool mc_pixel_first_hit(const mc_pixel_scene *ps, mc_vec3 org, mc_vec3 dir, doub
 void mc_pixel_term_rgb(const mc_pixel_scene *ps, const mc_pixel_ctx *ctx, double rgb[3],
                        mc_counters *counters);
 
-/* The filter integral and tables (pixel_scene.c). */
+/* The filter integral and tables (camera.c). */
 mc_status mc_pixel_filter_init(mc_pixel_scene *ps, mc_error *err);
 void mc_pixel_filter_free(mc_pixel_scene *ps);
 

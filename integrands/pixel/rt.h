@@ -5,7 +5,7 @@
  * camera rays and shadow rays) and `emitters` (the emissive shapes alone, for
  * directionally sampled rays: which light a direction reaches, ignoring what
  * may block it, so that f = c * V factors into the light's contribution c and
- * the shadow ray V for every technique, DESIGN.md "The integrand model").
+ * the shadow ray V for every technique, docs/DESIGN.md "The integrand model").
  *
  * Geometry: meshes are Embree triangles (float vertices; hit points are
  * recomputed in double from the barycentrics on the double vertices). Spheres

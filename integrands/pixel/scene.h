@@ -1,6 +1,7 @@
 /* scene.h: the scene description that the pbrt-v4 parser fills
  * (integrands/pixel/pbrt_parser.c) and the renderer reads
- * (integrands/pixel/render_*.c). Everything is in world space, in double.
+ * (integrands/pixel/camera.c, pixel.c, lights.c, brdf.c, rt.c). Everything is
+ * in world space, in double.
  *
  * Supported subset of pbrt-v4 (https://pbrt.org/fileformat-v4): see
  * scenes/README.md. Shapes keep their analytic form where the renderer needs it
