@@ -92,17 +92,20 @@ mc_status mc_read_file(const char *path, mc_file_text *out, mc_error *err)
         close(fd);
         return mc_error_set(err, MC_EUSAGE, "'%s' is larger than 1 GiB", path);
     }
-    size_t cap = (size_t)st.st_size + 1, n = 0;
+    /* Room for the file, a byte to see its end in, and the terminating NUL. */
+    size_t cap = (size_t)st.st_size + 2, n = 0;
     char *buf = malloc(cap);
     for (;;) {
         if (buf && n + 1 >= cap) {
             /* the file grew while we read it */
-            char *grown = cap > MC_FILE_MAX_BYTES ? NULL : realloc(buf, 2 * cap);
-            if (!grown) {
+            if (cap > MC_FILE_MAX_BYTES) {
                 free(buf);
                 close(fd);
                 return mc_error_set(err, MC_EUSAGE, "'%s' is larger than 1 GiB", path);
             }
+            char *grown = realloc(buf, 2 * cap);
+            if (!grown)
+                free(buf);
             buf = grown;
             cap *= 2;
         }
