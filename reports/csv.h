@@ -1,5 +1,5 @@
-/* csv.h: sweep.csv, the columns of docs/DESIGN.md in order, RFC 4180, `.` decimals,
- * %.17g for measurements, then the diagnostic columns (README, "sweep.csv").
+/* csv.h: sweep.csv, the columns of the README's "sweep.csv" table in order,
+ * RFC 4180, `.` decimals, %.17g for measurements.
  * The writer goes through a temporary file and a rename (core/file.h), so a
  * reader never sees a partial file; the reader reports FILE:LINE:COL for
  * anything malformed. */

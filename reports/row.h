@@ -1,9 +1,11 @@
 /* row.h: one cell's results, the unit every report reads.
  *
  * A row is what the driver measured for (integrand, estimator, n): the columns
- * of sweep.csv in docs/DESIGN.md's order (reports/csv.c writes and reads them; the
- * README documents each). Nothing in reports/ runs an estimator: rows flow one
- * way, from bench/ to the writers. */
+ * of sweep.csv in their order (reports/csv.c writes and reads them; the README
+ * documents each). Nothing in reports/ runs an estimator or builds an
+ * integrand: rows flow one way, from bench/ to the writers, and carry what the
+ * reports need to know of the estimator (theory_slope; docs/DESIGN.md,
+ * "Layering"). */
 #ifndef MC_ROW_H
 #define MC_ROW_H
 
@@ -32,7 +34,7 @@ typedef struct mc_row {
     double time_to_1pct_s; /* timing: seconds to a relative RMSE of 1% */
     uint64_t nonfinite;    /* NaN/Inf sample values */
     int threads;           /* timing: threads used */
-    /* Columns after the design's: diagnostics. */
+    /* Columns after the first 22: diagnostics, rays, theory. */
     double kurtosis;       /* sample excess kurtosis of the replicate estimates */
     double max_weight;     /* largest |Y_j - mean| / sum |Y_i - mean|, in [0, 1] */
     bool variance_unreliable; /* the variance diagnostic fired (README: "Diagnostics") */
