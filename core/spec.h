@@ -6,7 +6,7 @@
  *
  * e.g. `genz-gaussian:d=4,a=[5,5,2,2],u=0.5` or `mis:heuristic=power,techniques=[a,b]`.
  * An item is any run of characters other than `,[]=` with surrounding blanks
- * trimmed, so paths (`scene=scenes/x.pbrt`) are items too. Typed accessors check
+ * trimmed, so paths (`scene=scenes/veach-mis.pbrt`) are items too. Typed accessors check
  * ranges and say which key is wrong; mc_spec_check_keys rejects unknown keys.
  * Every thing built from a spec writes a canonical spec back (every parameter
  * spelled out, reals in shortest round-trip form) through mc_strbuf, so that a
@@ -74,6 +74,11 @@ mc_status mc_spec_words(const mc_spec *spec, const char *key, char *const **item
 /* A list of reals in [lo, hi]; *count is 0 when absent. Caller frees *out. */
 mc_status mc_spec_real_list(const mc_spec *spec, const char *key, double lo, double hi,
                             double **out, size_t *count, mc_error *err);
+
+/* The name part of a spec ("mis" for "mis:heuristic=power"), into buf. */
+void mc_spec_name_of(const char *spec, char *buf, size_t size);
+/* Whether spec's name part is name. */
+bool mc_spec_named(const char *spec, const char *name);
 
 /* Parse one real (the whole string, finite); false if it is not one. */
 bool mc_parse_real(const char *s, double *out);

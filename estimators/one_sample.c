@@ -1,6 +1,7 @@
 /* one_sample.c: the batched one-sample estimator F = term + f(x)/p(x)
- * (lecture: "Review: Basic MC Estimator" and "Importance Sampling"), every
- * component of a vector-valued f from the same samples. */
+ * (Hanrahan, "Monte Carlo Integration", 2003: "Review: Basic MC Estimator"
+ * and "Importance Sampling"), every component of a vector-valued f from the
+ * same samples. */
 #include "one_sample.h"
 
 #include <math.h>

@@ -1,4 +1,5 @@
-/* splitting.c: splitting (lecture, "Improving Efficiency: Splitting"):
+/* splitting.c: splitting (Hanrahan, "Monte Carlo Integration", 2003,
+ * "Improving Efficiency: Splitting"):
  *
  *   I ~ (1/N_o) sum_j [ term(c_j) + (1/k_j) sum_{i=1..k_j} f(c_j, x_ji) / p(x_ji) ]
  *
@@ -131,4 +132,5 @@ const mc_estimator_type mc_estimator_splitting = {
     .bind = splitting_bind,
     .estimate = splitting_estimate,
     .destroy = splitting_destroy,
+    .variance_order = mc_variance_order_independent,
 };

@@ -53,3 +53,5 @@ if meson_prog.found()
     get_option('prefix'), get_option('bindir'), get_option('datadir'), get_option('mandir')],
     depends: mcvar_exe, timeout: 120)
 endif
+test('check-layers', find_program('check_layers.sh'), args: [meson.project_source_root()])
+test('check-refs', find_program('check_refs.sh'), args: [meson.project_source_root()])

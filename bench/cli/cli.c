@@ -1,17 +1,21 @@
 /* cli.c: the command-line tables, help, suggestions and value parsing of
- * cli.h. */
+ * cli.h, and the reference images of $MCVAR_REFERENCE_DIR. */
 #include "bench/cli/cli.h"
 
 #include <errno.h>
 #include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+
+#include "core/file.h"
+#include "core/spec.h"
+#include "integrands/pixel/pixel.h"
 
 enum {
     HELP_WIDTH = 79,  /* the right margin of --help */
@@ -240,18 +244,7 @@ int mc_cli_default_threads(void)
 #endif
 }
 
-bool mc_cli_parse_u64(const char *s, uint64_t *out)
-{
-    if (!s || *s < '0' || *s > '9')
-        return false;
-    char *end;
-    errno = 0;
-    unsigned long long v = strtoull(s, &end, 10);
-    if (*end || errno)
-        return false;
-    *out = v;
-    return true;
-}
+bool mc_cli_parse_u64(const char *s, uint64_t *out) { return mc_parse_u64(s, out); }
 
 enum { MAX_N = 1u << 30 };
 
@@ -305,25 +298,34 @@ mc_status mc_cli_parse_n_list(const char *s, uint64_t **ns, size_t *count, mc_er
     return status;
 }
 
-mc_status mc_cli_ensure_dir(const char *dir, mc_error *err)
+mc_status mc_cli_register_reference_dir(const char *scene, mc_error *err)
 {
-    char *path = strdup(dir);
-    for (char *p = path + 1; *p; p++) {
-        if (*p != '/')
-            continue;
-        *p = '\0';
-        mkdir(path, 0777);
-        *p = '/';
-    }
-    int rc = mkdir(path, 0777);
+    const char *dir = getenv("MCVAR_REFERENCE_DIR");
+    if (!dir || !*dir)
+        return MC_OK;
+    char *name = mc_pixel_scene_short_name(scene);
+    if (!name)
+        return mc_error_set(err, MC_EIO, "out of memory");
+    mc_strbuf path = {0};
+    mc_strbuf_printf(&path, "%s/%s.ref.exr", dir, name);
+    free(name);
+    mc_status s = access(path.data, F_OK) ? MC_OK : mc_pixel_set_reference(scene, path.data, err);
+    mc_strbuf_free(&path);
+    return s;
+}
+
+mc_status mc_cli_register_references(const char *const *specs, size_t count, mc_error *err)
+{
     mc_status s = MC_OK;
-    if (rc && errno != EEXIST)
-        s = mc_error_set(err, MC_EIO, "%s: cannot create the output folder: %s", dir,
-                         strerror(errno));
-    else if (access(path, W_OK))
-        s = mc_error_set(err, MC_EIO, "%s: the output folder is not writable: %s", dir,
-                         strerror(errno));
-    free(path);
+    for (size_t i = 0; i < count && !s; i++) {
+        mc_spec spec;
+        if (mc_spec_parse(specs[i], &spec, NULL) == MC_OK && !strcmp(spec.name, "pixel")) {
+            const mc_spec_param *scene = mc_spec_find(&spec, "scene");
+            if (scene && scene->count == 1 && !scene->is_vector)
+                s = mc_cli_register_reference_dir(scene->items[0], err);
+        }
+        mc_spec_free(&spec);
+    }
     return s;
 }
 
@@ -333,7 +335,7 @@ mc_status mc_cli_ensure_parent_dir(const char *path, mc_error *err)
     if (!slash || slash == path)
         return MC_OK;
     char *folder = strndup(path, (size_t)(slash - path));
-    mc_status s = folder ? mc_cli_ensure_dir(folder, err)
+    mc_status s = folder ? mc_mkdir_p(folder, err)
                          : mc_error_set(err, MC_EIO, "out of memory");
     free(folder);
     return s;

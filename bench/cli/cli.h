@@ -76,16 +76,23 @@ const char *mc_cli_nearest(const char *word, const char *const *names, size_t co
 /* The worker threads by default: the processor count with OpenMP, else 1. */
 int mc_cli_default_threads(void);
 
-/* A whole decimal number (no sign, no spaces). */
+/* A whole decimal number: mc_parse_u64's rule (core/file.h). */
 bool mc_cli_parse_u64(const char *s, uint64_t *out);
 /* "16,64,256" or "A..B" (A, 2A, 4A, ... up to B; 10..100 is 10,20,40,80);
  * every n >= 1. Caller frees *ns. */
 mc_status mc_cli_parse_n_list(const char *s, uint64_t **ns, size_t *count, mc_error *err);
 
-/* Create the output folder dir and its parents (mkdir -p); MC_EIO with a
- * message when it cannot be made or written. */
-mc_status mc_cli_ensure_dir(const char *dir, mc_error *err);
-/* The same for the folder of a file path (nothing to do without a '/'). */
+/* Create the folder of a file path and its parents (mc_mkdir_p; nothing to
+ * do without a '/'). */
 mc_status mc_cli_ensure_parent_dir(const char *path, mc_error *err);
+/* The reference images of $MCVAR_REFERENCE_DIR: for each pixel integrand among
+ * specs[count] whose scene NAME has a file $MCVAR_REFERENCE_DIR/NAME.ref.exr
+ * (as `mcvar reference` names it), register that file for the scene
+ * (mc_pixel_set_reference), before any of the integrands is created. Nothing
+ * happens without the variable; a spec that does not parse is left for the
+ * integrand to report. */
+mc_status mc_cli_register_references(const char *const *specs, size_t count, mc_error *err);
+/* The same for one scene (a name or a .pbrt path). */
+mc_status mc_cli_register_reference_dir(const char *scene, mc_error *err);
 
 #endif

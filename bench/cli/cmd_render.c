@@ -22,11 +22,12 @@
 #include <unistd.h>
 
 #include "bench/cli/cli.h"
+#include "core/exr.h"
+#include "core/file.h"
 #include "core/stats.h"
 #include "estimators/estimator.h"
 #include "integrands/pixel/pixel.h"
 #include "reports/csv.h"
-#include "reports/exr.h"
 #include "reports/png.h"
 
 /* ---- outputs --------------------------------------------------------------- */
@@ -260,6 +261,11 @@ int mc_cmd_render(int argc, char **argv)
         fprintf(stderr, "mcvar render: %s\n", err.msg);
         return MC_EUSAGE;
     }
+    mc_status found = mc_cli_register_reference_dir(opt.scene, &err);
+    if (found) {
+        fprintf(stderr, "mcvar render: %s\n", err.msg);
+        return found;
+    }
     if (!opt.spp)
         opt.spp = (uint64_t)ps->scene.pixel_samples;
     mc_estimator *check_est; /* a bad -e is found before the folder is made */
@@ -268,7 +274,7 @@ int mc_cmd_render(int argc, char **argv)
         return MC_EUSAGE;
     }
     mc_estimator_free(check_est);
-    if (mc_cli_ensure_dir(dir, &err)) {
+    if (mc_mkdir_p(dir, &err)) {
         fprintf(stderr, "mcvar render: %s\n", err.msg);
         return MC_EIO;
     }

@@ -17,9 +17,9 @@
 #include <string.h>
 
 #include "bench/cli/cli.h"
+#include "core/file.h"
 #include "core/rng.h"
 #include "core/warp_table.h"
-#include "reports/csv.h"
 #include "reports/png.h"
 
 #define WARP_SAMPLES 1000000

@@ -1,5 +1,5 @@
 /* driver.c: running the M replicates of a cell and reducing them to a row
- * (DESIGN.md, "Statistics of a cell").
+ * (docs/DESIGN.md, "Statistics of a cell").
  *
  * Replicate j of a cell draws from generators seeded by (base seed, the cell's
  * key, its item, j), never by thread, and its estimate lands in slot j; the
@@ -229,6 +229,7 @@ mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_
     row->rays_camera = counters.rays_camera;
     row->rays_shadow = counters.rays_shadow;
     row->rays_brdf = counters.rays_brdf;
+    row->theory_slope = mc_estimator_variance_order(est, plan, ig, (size_t)opt->n);
     free(y);
     return MC_OK;
 }

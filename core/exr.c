@@ -7,7 +7,7 @@
  * exr_write_scanline_chunk_info and an encode pipeline (exr_encoding_*).
  * The library keeps channels sorted by name, so each pipeline channel is
  * matched to our data by its name. Reading mirrors it with exr_decoding_*. */
-#include "reports/exr.h"
+#include "core/exr.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -17,7 +17,7 @@
 
 #include <openexr.h>
 
-#include "reports/csv.h"
+#include "core/file.h"
 
 mc_status mc_exr_image_init(mc_exr_image *img, int width, int height, mc_error *err)
 {
