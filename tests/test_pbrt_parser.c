@@ -1,4 +1,4 @@
-/* test_pbrt_parser.c: the pbrt-v4 scene parser (integrands/pixel/pbrt_parser.c).
+/* test_pbrt_parser.c: the pbrt-v4 scene parser (integrands/pixel/pbrt_*.c).
  *
  * Deterministic checks, no statistics (so no significance level):
  * - each supported directive lands in the scene: transforms against matrices

@@ -1,5 +1,5 @@
 /* scene.h: the scene description that the pbrt-v4 parser fills
- * (integrands/pixel/pbrt_parser.c) and the renderer reads
+ * (integrands/pixel/pbrt_syntax.c, pbrt_params.c, pbrt_builders.c) and the renderer reads
  * (integrands/pixel/render_*.c). Everything is in world space, in double.
  *
  * Supported subset of pbrt-v4 (https://pbrt.org/fileformat-v4): see
