@@ -27,6 +27,8 @@ png_dep = dependency('libpng', required: true,
   not_found_message: 'libpng is required for PNG previews (Debian: apt-get install libpng-dev)')
 exr_dep = dependency('OpenEXR', version: '>=3.1', required: true,
   not_found_message: 'OpenEXR 3 (its C API, OpenEXRCore) is required (Debian: apt-get install libopenexr-dev)')
+zlib_dep = dependency('zlib', required: true,
+  not_found_message: 'zlib is required for .ply.gz meshes (Debian: apt-get install zlib1g-dev)')
 
 lib_sources = []
 inc = include_directories('.')
@@ -39,9 +41,9 @@ lib_sources += files('bench/harness/driver.c', 'bench/harness/image.c', 'bench/c
 
 mcvar_lib = static_library('mcvar', lib_sources,
   include_directories: inc,
-  dependencies: [m_dep, gsl_dep, omp_dep, embree_dep, exr_dep, png_dep])
+  dependencies: [m_dep, gsl_dep, omp_dep, embree_dep, exr_dep, png_dep, zlib_dep])
 mcvar_dep = declare_dependency(link_with: mcvar_lib, include_directories: inc,
-  dependencies: [m_dep, gsl_dep, omp_dep, embree_dep, exr_dep, png_dep])
+  dependencies: [m_dep, gsl_dep, omp_dep, embree_dep, exr_dep, png_dep, zlib_dep])
 
 subdir('bench')
 subdir('tests')

@@ -43,3 +43,7 @@ test('pixel-effects', executable('test_pixel_effects', 'test_pixel_effects.c', d
 test('pixel-effects-render', executable('test_pixel_effects_render', 'test_pixel_effects_render.c',
   dependencies: mcvar_dep), args: [meson.current_source_dir() / 'pbrt_real'],
   timeout: 300)
+test_geometry = executable('test_geometry', 'test_geometry.c', dependencies: mcvar_dep)
+test('geometry', test_geometry)
+# the killeroo scenes beside the project (../shared/scenes/killeroos); skipped when absent
+test('geometry-killeroo', test_geometry, args: ['--killeroo', meson.project_source_root()])

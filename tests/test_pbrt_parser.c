@@ -485,21 +485,23 @@ static void test_materials(void)
           phong_warnings);
     mc_scene_free(&sc);
 
-    /* loopsubdiv: its control mesh, with one warning for two shapes */
+    /* loopsubdiv: subdivided (4^levels triangles, pbrt-v4's default of 3
+     * levels), with limit normals and no warning (tests/test_geometry.c checks
+     * the surface itself) */
     s = load_world("Shape \"loopsubdiv\" \"point3 P\" [ 0 0 0 1 0 0 0 1 0 ] \"integer levels\" 2\n"
                    "Shape \"loopsubdiv\" \"point3 P\" [ 0 0 0 1 0 0 0 1 0 ] \"integer indices\" [ 0 1 2 ]\n"
                    "Shape \"bilinearmesh\" \"point3 P\" [ 0 0 0  1 0 0  0 1 0  1 1 0 ]\n",
                    &sc, &w, &err);
-    ok = s == MC_OK && sc.n_shapes == 3 && sc.shapes[0].n_triangles == 1 && w.count == 1 &&
-         strstr(w.text, "t:5:7: warning: Shape \"loopsubdiv\" is rendered as its control mesh") &&
-         sc.shapes[2].n_triangles == 2;
+    ok = s == MC_OK && sc.n_shapes == 3 && sc.shapes[0].n_triangles == 16 &&
+         sc.shapes[1].n_triangles == 64 && sc.shapes[0].n0 && w.count == 0 &&
+         !strcmp(sc.shapes[0].source, "loopsubdiv") && sc.shapes[2].n_triangles == 2;
     /* the bilinear patch (p00, p10, p01, p11) as (p00, p10, p11), (p00, p11, p01) */
     if (ok) {
         const uint32_t *ix = sc.shapes[2].indices;
         ok = ix[0] == 0 && ix[1] == 1 && ix[2] == 3 && ix[3] == 0 && ix[4] == 3 && ix[5] == 2;
     }
-    check(ok, "loopsubdiv as its control mesh (one warning for two), bilinearmesh as two "
-              "triangles %s",
+    check(ok, "loopsubdiv subdivided (16 and 64 triangles, with normals, no warning), "
+              "bilinearmesh as two triangles %s",
           err.msg);
     mc_scene_free(&sc);
 }

@@ -45,10 +45,10 @@
  *    light, so its pixel also spends the uniform technique's 2 inner numbers:
  *    the grid is 4-D and the slope -(1 + 1/4) = -1.25.
  * 5. A scene written as pbrt-v4 writes them (tests/pbrt_real/): Include,
- *    ActiveTransform, a loopsubdiv shape (its control mesh, with a warning),
- *    coateddiffuse (the Phong mapping, with a warning) and a sphere area
- *    light renders with every value finite and no non-finite sample, and
- *    both warnings were given. Its effects are the ones it calls for. */
+ *    ActiveTransform, a loopsubdiv shape (subdivided, 12 x 4^3 triangles
+ *    with limit normals, no warning), coateddiffuse (the Phong mapping, with
+ *    a warning) and a sphere area light renders with every value finite and
+ *    no non-finite sample. Its effects are the ones it calls for. */
 #include <math.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -467,9 +467,14 @@ static void test_real_scene(const char *dir)
         mc_scene_free(&scene);
         return;
     }
-    check(w.loopsubdiv && w.coateddiffuse && scene.n_files >= 2,
-          "%s: read %zu files with %d warnings (loopsubdiv %s, coateddiffuse %s)", path,
-          scene.n_files, w.count, w.loopsubdiv ? "yes" : "no", w.coateddiffuse ? "yes" : "no");
+    size_t subdivided = 0;
+    for (size_t i = 0; i < scene.n_shapes; i++)
+        subdivided += !strcmp(scene.shapes[i].source, "loopsubdiv") &&
+                      scene.shapes[i].n_triangles == 12 * 64 && scene.shapes[i].n0;
+    check(!w.loopsubdiv && w.coateddiffuse && scene.n_files >= 2 && subdivided == 1,
+          "%s: read %zu files with %d warnings (loopsubdiv %s, coateddiffuse %s), the box "
+          "subdivided to 768 triangles with normals: %s", path, scene.n_files, w.count,
+          w.loopsubdiv ? "yes" : "no", w.coateddiffuse ? "yes" : "no", subdivided ? "yes" : "no");
     if (mc_pixel_scene_add("pbrt-real", &scene, &err)) {
         check(false, "pbrt-real: %s", err.msg);
         return;

@@ -16,7 +16,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "integrands/pixel/loop_subdiv.h"
 #include "integrands/pixel/pbrt_internal.h"
+#include "integrands/pixel/ply.h"
 #include "integrands/pixel/scene.h"
 #include "integrands/pixel/transform.h"
 
@@ -971,6 +973,17 @@ static int shape_material(parser *p)
     return p->default_material;
 }
 
+/* The arrays of a mesh shape. */
+static void free_mesh_arrays(mc_shape *sh)
+{
+    free(sh->p0);
+    free(sh->p1);
+    free(sh->n0);
+    free(sh->n1);
+    free(sh->uv);
+    free(sh->indices);
+}
+
 /* Append the shape (whose arrays the scene takes over) with the current
  * material and area light. */
 static mc_status add_shape(parser *p, const token *d, mc_shape *sh)
@@ -983,11 +996,7 @@ static mc_status add_shape(parser *p, const token *d, mc_shape *sh)
     sh->column = d->col;
     if (sh->material < 0 || sc->n_shapes >= INT_MAX ||
         !pbrt_grow((void **)&sc->shapes, &p->cap_shapes, sc->n_shapes + 1, sizeof *sc->shapes)) {
-        free(sh->p0);
-        free(sh->p1);
-        free(sh->n0);
-        free(sh->n1);
-        free(sh->indices);
+        free_mesh_arrays(sh);
         return pbrt_out_of_memory(p);
     }
     sc->shapes[sc->n_shapes++] = *sh;
@@ -1022,13 +1031,15 @@ static mc_status shape_transforms(parser *p, const token *d, mc_transform inv[2]
 static bool vec_finite(mc_vec3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }
 
 /* A mesh in object space (P: 3 nv numbers, tri: 3 nt indices below nv, N: 3
- * nv numbers or NULL) to world space, appended to the scene. tri is taken
- * over (freed here on failure too). */
-static mc_status add_mesh(parser *p, const token *d, const double *P, size_t nv, uint32_t *tri,
-                          size_t nt, const double *N)
+ * nv numbers or NULL, UV: 2 nv numbers or NULL) to world space, appended to
+ * the scene as a shape of pbrt type `source`. tri is taken over (freed here on
+ * failure too). */
+static mc_status add_mesh(parser *p, const token *d, const char *source, const double *P,
+                          size_t nv, uint32_t *tri, size_t nt, const double *N, const double *UV)
 {
     mc_shape sh = {0};
     sh.kind = MC_SHAPE_MESH;
+    sh.source = source;
     sh.indices = tri;
     sh.n_vertices = nv;
     sh.n_triangles = nt;
@@ -1049,13 +1060,16 @@ static mc_status add_mesh(parser *p, const token *d, const double *P, size_t nv,
     sh.p1 = pos[1];
     sh.n0 = nrm[0];
     sh.n1 = nrm[1];
-    bool oom = !bytes;
+    sh.uv = UV && bytes ? malloc(bytes / 3 * 2) : NULL;
+    bool oom = !bytes || (UV && !sh.uv);
     for (int k = 0; k < poses; k++)
         oom = oom || !pos[k] || (N && !nrm[k]);
     if (oom) {
-        free(pos[0]), free(pos[1]), free(nrm[0]), free(nrm[1]), free(tri);
+        free_mesh_arrays(&sh);
         return pbrt_out_of_memory(p);
     }
+    if (UV)
+        memcpy(sh.uv, UV, bytes / 3 * 2);
     const char *bad = NULL;
     for (int k = 0; k < poses && !bad; k++)
         for (size_t i = 0; i < nv; i++) {
@@ -1093,7 +1107,7 @@ static mc_status add_mesh(parser *p, const token *d, const double *P, size_t nv,
                 bad = "a triangle's size overflows after the transform";
         }
     if (bad) {
-        free(pos[0]), free(pos[1]), free(nrm[0]), free(nrm[1]), free(tri);
+        free_mesh_arrays(&sh);
         return pbrt_fail_pos(p, d->line, d->col, "%s", bad);
     }
     /* pbrt's flipNormal: ReverseOrientation xor a handedness swap, for meshes
@@ -1160,15 +1174,51 @@ static mc_status mesh_indices(parser *p, const token *d, const char *what, size_
     return MC_OK;
 }
 
-/* trianglemesh, bilinearmesh and loopsubdiv. */
-static mc_status shape_mesh(parser *p, const token *d, const token *type)
+/* Whether the patch (p00, p10, p01, p11) (indices into P) is planar, to
+ * 1e-9 of its size. */
+static bool quad_planar(const double *P, const uint32_t q[4])
 {
-    const char *what = type->text;
-    bool bilinear = !strcmp(what, "bilinearmesh"), loop = !strcmp(what, "loopsubdiv");
+    mc_vec3 v[4];
+    for (int j = 0; j < 4; j++)
+        v[j] = mc_vec3_make(P[3 * q[j]], P[3 * q[j] + 1], P[3 * q[j] + 2]);
+    mc_vec3 n = mc_vec3_cross(mc_vec3_sub(v[1], v[0]), mc_vec3_sub(v[2], v[0]));
+    double size = mc_vec3_length(mc_vec3_sub(v[3], v[0]));
+    double off = fabs(mc_vec3_dot(mc_vec3_normalize(n), mc_vec3_sub(v[3], v[0])));
+    return off <= 1e-9 * size;
+}
+
+static const char *const quad_warning =
+    "non-planar quads are approximated by two triangles each (pbrt-v4 renders a bilinear patch)";
+
+/* loopsubdiv: the control mesh (P, nv; idx, nt, taken over) subdivided
+ * (loop_subdiv.h), with its limit normals. */
+static mc_status add_loop_subdivision(parser *p, const token *d, const double *P, size_t nv,
+                                      uint32_t *idx, size_t nt, int levels)
+{
+    mc_loop_mesh m;
+    mc_error e;
+    mc_status s = mc_loop_subdivide(P, nv, idx, nt, levels, true, &m, &e);
+    free(idx);
+    if (s) {
+        mc_loop_mesh_free(&m);
+        if (s == MC_EIO)
+            return pbrt_out_of_memory(p);
+        return pbrt_fail_pos(p, d->line, d->col, "Shape \"loopsubdiv\": %s", e.msg);
+    }
+    s = add_mesh(p, d, "loopsubdiv", m.p, m.n_vertices, m.indices, m.n_triangles, m.n, NULL);
+    m.indices = NULL; /* add_mesh took it */
+    mc_loop_mesh_free(&m);
+    return s;
+}
+
+/* trianglemesh, bilinearmesh and loopsubdiv. */
+static mc_status shape_mesh(parser *p, const token *d, const token *type, const char *source)
+{
+    bool bilinear = !strcmp(source, "bilinearmesh"), loop = !strcmp(source, "loopsubdiv");
     const param *qp, *qn;
     mc_status s;
     char name[64];
-    snprintf(name, sizeof name, "Shape \"%s\"", what);
+    snprintf(name, sizeof name, "Shape \"%s\"", source);
     if ((s = pbrt_get_array(p, "P", PT_POINT3, PT_POINT3, "point3", &qp)))
         return s;
     if (!qp || !qp->n_nums)
@@ -1188,14 +1238,20 @@ static mc_status shape_mesh(parser *p, const token *d, const token *type)
     size_t n_idx = 0;
     if ((s = mesh_indices(p, d, name, nv, bilinear ? 4 : 3, &idx, &n_idx)))
         return s;
+    int levels = 0;
     if (loop) {
-        int levels;
-        if ((s = pbrt_get_int(p, "levels", 3, 0, 64, "in [0, 64]", &levels))) {
+        const char *scheme;
+        const param *qs;
+        if ((s = pbrt_get_int(p, "levels", 3, 0, 64, "in [0, 64]", &levels)) ||
+            (s = pbrt_get_string(p, "scheme", &scheme, &qs))) {
             free(idx);
             return s;
         }
-        pbrt_warn_pos(p, type->line, type->col,
-                      "Shape \"loopsubdiv\" is rendered as its control mesh (no subdivision)");
+        /* pbrt-v4 reads "scheme" and always subdivides by Loop's rules */
+        if (scheme && strcmp(scheme, "loop"))
+            pbrt_warn_pos(p, qs->vline, qs->vcol,
+                          "Shape \"loopsubdiv\": \"scheme\" is ignored (Loop's rules are used, "
+                          "as in pbrt-v4)");
     }
     const param *quv;
     if ((s = pbrt_get_array(p, "uv", PT_POINT2, PT_POINT2, "point2", &quv)) ||
@@ -1209,9 +1265,13 @@ static mc_status shape_mesh(parser *p, const token *d, const token *type)
                              "\"point2 uv\" has %zu values for %zu vertices", quv->n_nums / 2, nv);
     }
     if (quv)
-        pbrt_warn_pos(p, quv->line, quv->col, "%s: parameter \"uv\" is ignored (no textures)",
+        pbrt_warn_pos(p, quv->line, quv->col,
+                      loop ? "%s: parameter \"uv\" is ignored (pbrt-v4 subdivides positions only)"
+                           : "%s: parameter \"uv\" is stored, not used (no textures)",
                       name);
     size_t nt = n_idx / 3;
+    if (loop)
+        return add_loop_subdivision(p, d, qp->nums, nv, idx, nt, levels);
     if (bilinear) {
         /* each patch (p00, p10, p01, p11) as the triangles (p00, p10, p11) and
          * (p00, p11, p01), which keep pbrt's normal dpdu x dpdv */
@@ -1227,24 +1287,80 @@ static mc_status shape_mesh(parser *p, const token *d, const token *type)
             const uint32_t *q = idx + 4 * k;
             uint32_t t6[6] = {q[0], q[1], q[3], q[0], q[3], q[2]};
             memcpy(tri + 6 * k, t6, sizeof t6);
-            mc_vec3 v[4];
-            for (int j = 0; j < 4; j++)
-                v[j] = mc_vec3_make(qp->nums[3 * q[j]], qp->nums[3 * q[j] + 1],
-                                    qp->nums[3 * q[j] + 2]);
-            mc_vec3 n = mc_vec3_cross(mc_vec3_sub(v[1], v[0]), mc_vec3_sub(v[2], v[0]));
-            double size = mc_vec3_length(mc_vec3_sub(v[3], v[0]));
-            double off = fabs(mc_vec3_dot(mc_vec3_normalize(n), mc_vec3_sub(v[3], v[0])));
-            if (off > 1e-9 * size)
-                planar = false;
+            planar = planar && quad_planar(qp->nums, q);
         }
         free(idx);
         idx = tri;
         if (!planar)
-            pbrt_warn_pos(p, type->line, type->col,
-                          "Shape \"bilinearmesh\": non-planar patches are approximated by two "
-                          "triangles each");
+            pbrt_warn_pos(p, type->line, type->col, "Shape \"bilinearmesh\": %s", quad_warning);
     }
-    return add_mesh(p, d, qp->nums, nv, idx, nt, qn ? qn->nums : NULL);
+    return add_mesh(p, d, source, qp->nums, nv, idx, nt, qn ? qn->nums : NULL,
+                    quv ? quv->nums : NULL);
+}
+
+/* plymesh: the PLY file "filename" (ply.h), resolved as pbrt-v4 does. */
+static mc_status shape_plymesh(parser *p, const token *d, const token *type)
+{
+    const char *filename;
+    const param *qf;
+    double edge;
+    mc_status s;
+    static const param_rule rules[] = {
+        {"displacement", false, "no displacement mapping"},
+        {"emissionfilename", false, "no image textures on lights"},
+        {NULL, false, NULL},
+    };
+    if ((s = pbrt_get_string(p, "filename", &filename, &qf)) ||
+        (s = pbrt_get_float(p, "edgelength", 1, false, &edge, NULL)) || (s = check_alpha(p)) ||
+        (s = pbrt_check_unused(p, "Shape \"plymesh\"", rules)))
+        return s;
+    if (!filename || !*filename)
+        return pbrt_fail_pos(p, qf ? qf->vline : d->line, qf ? qf->vcol : d->col,
+                             "Shape \"plymesh\" needs \"string filename\"");
+    char *path = pbrt_resolve_path(p, filename), *buf;
+    size_t size;
+    if (!path)
+        return pbrt_out_of_memory(p);
+    token at = {TOK_STRING, filename, strlen(filename), qf->vline, qf->vcol};
+    if ((s = pbrt_read_file(p, path, &at, &buf, &size))) {
+        free(path);
+        return s;
+    }
+    mc_ply_mesh m;
+    mc_error e;
+    s = mc_ply_read_memory(path, buf, size, &m, &e);
+    free(buf);
+    free(path);
+    if (s) {
+        mc_ply_mesh_free(&m);
+        if (s == MC_EIO)
+            return pbrt_out_of_memory(p);
+        return mc_error_set(p->err, s, "%s (read by Shape \"plymesh\" at %s:%d:%d)", e.msg,
+                            p->file, type->line, type->col);
+    }
+    if (m.n_skipped)
+        pbrt_warn_pos(p, type->line, type->col,
+                      "Shape \"plymesh\": faces with other than 3 or 4 vertices are skipped, as "
+                      "pbrt-v4 skips them");
+    if (m.face_indices)
+        pbrt_warn_pos(p, type->line, type->col,
+                      "Shape \"plymesh\": \"face_indices\" are ignored (no per-face textures)");
+    if (m.uv)
+        pbrt_warn_pos(p, type->line, type->col,
+                      "Shape \"plymesh\": texture coordinates are stored, not used (no textures)");
+    /* the quads are the last 2 n_quads triangles, (f0, f1, f2) and (f0, f2, f3) */
+    bool planar = true;
+    for (size_t k = 0, t = m.n_triangles - 2 * m.n_quads; k < m.n_quads && planar; k++, t += 2) {
+        const uint32_t *a = m.indices + 3 * t;
+        uint32_t q[4] = {a[0], a[1], a[5], a[2]};
+        planar = quad_planar(m.p, q);
+    }
+    if (!planar)
+        pbrt_warn_pos(p, type->line, type->col, "Shape \"plymesh\": %s", quad_warning);
+    s = add_mesh(p, d, "plymesh", m.p, m.n_vertices, m.indices, m.n_triangles, m.n, m.uv);
+    m.indices = NULL; /* add_mesh took it */
+    mc_ply_mesh_free(&m);
+    return s;
 }
 
 /* The uniform scale of the linear part, or -1 when it is not a similarity
@@ -1299,6 +1415,7 @@ static mc_status shape_quadric(parser *p, const token *d, const token *type)
         return s;
     mc_shape sh = {0};
     sh.kind = sphere ? MC_SHAPE_SPHERE : MC_SHAPE_DISK;
+    sh.source = sphere ? "sphere" : "disk";
     mc_transform inv[2];
     if ((s = shape_transforms(p, d, inv, &sh.moving)))
         return s;
@@ -1341,17 +1458,22 @@ static mc_status d_shape(parser *p, const token *d)
     if (s)
         return s;
     const char *t = type.text;
-    if (!strcmp(t, "trianglemesh") || !strcmp(t, "bilinearmesh") || !strcmp(t, "loopsubdiv"))
-        return shape_mesh(p, d, &type);
+    /* the names as static strings, for mc_shape.source */
+    static const char *const meshes[] = {"trianglemesh", "bilinearmesh", "loopsubdiv", NULL};
+    for (int i = 0; meshes[i]; i++)
+        if (!strcmp(t, meshes[i]))
+            return shape_mesh(p, d, &type, meshes[i]);
+    if (!strcmp(t, "plymesh"))
+        return shape_plymesh(p, d, &type);
     if (!strcmp(t, "sphere") || !strcmp(t, "disk"))
         return shape_quadric(p, d, &type);
-    static const char *const unsupported[] = {"plymesh", "cylinder", "curve", "cone",
-                                              "paraboloid", "hyperboloid", NULL};
+    static const char *const unsupported[] = {"cylinder", "curve", "cone", "paraboloid",
+                                              "hyperboloid", NULL};
     for (int i = 0; unsupported[i]; i++)
         if (!strcmp(t, unsupported[i]))
             return pbrt_fail_pos(p, type.line, type.col,
                                  "Shape \"%s\" is not supported (trianglemesh, bilinearmesh, "
-                                 "loopsubdiv, sphere, disk)",
+                                 "loopsubdiv, plymesh, sphere, disk)",
                                  t);
     char show[64];
     return pbrt_fail_pos(p, type.line, type.col, "unknown shape \"%s\"",
@@ -1434,14 +1556,8 @@ void mc_scene_free(mc_scene *scene)
     for (size_t i = 0; i < scene->n_materials; i++)
         free(scene->materials[i].name);
     free(scene->materials);
-    for (size_t i = 0; i < scene->n_shapes; i++) {
-        mc_shape *sh = &scene->shapes[i];
-        free(sh->p0);
-        free(sh->p1);
-        free(sh->n0);
-        free(sh->n1);
-        free(sh->indices);
-    }
+    for (size_t i = 0; i < scene->n_shapes; i++)
+        free_mesh_arrays(&scene->shapes[i]);
     free(scene->shapes);
     free(scene->area_lights);
     free(scene->point_lights);

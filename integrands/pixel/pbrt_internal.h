@@ -205,6 +205,15 @@ mc_status pbrt_read_numbers(parser *p, const token *d, int n, double *out);
 /* The quoted string after directive d (a name or a type). */
 mc_status pbrt_read_string(parser *p, const token *d, const char *what, token *out);
 
+/* A file name of the scene as a path: relative to the top-level file's
+ * folder (pbrt-v4's ResolveFilename), or NULL when memory runs out. Caller
+ * frees. */
+char *pbrt_resolve_path(const parser *p, const char *name);
+/* Read a whole regular file into *out (caller frees; size bytes). Missing:
+ * MC_EUSAGE; there but unreadable: MC_EIO; the message is at `at` in the
+ * current file (an Include, a "filename" value), or names path alone when at
+ * is NULL (the top-level file). */
+mc_status pbrt_read_file(parser *p, const char *path, const token *at, char **out, size_t *size);
 /* Include and Import. */
 mc_status pbrt_d_include(parser *p, const token *d);
 /* The scene before any directive: pbrt-v4's defaults. */

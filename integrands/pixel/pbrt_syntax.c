@@ -536,6 +536,20 @@ mc_status pbrt_read_string(parser *p, const token *d, const char *what, token *o
 
 static mc_status parse_file(parser *p, const char *path, const token *at);
 
+char *pbrt_resolve_path(const parser *p, const char *name)
+{
+    /* pbrt-v4 (ResolveFilename): relative to the top-level file's folder */
+    size_t n = strlen(name), nb = p->base_dir && name[0] != '/' ? strlen(p->base_dir) : 0;
+    char *path = malloc(nb + n + 2);
+    if (!path)
+        return NULL;
+    if (nb)
+        snprintf(path, nb + n + 2, "%s/%s", p->base_dir, name);
+    else
+        memcpy(path, name, n + 1);
+    return path;
+}
+
 mc_status pbrt_d_include(parser *p, const token *d)
 {
     token f;
@@ -544,15 +558,9 @@ mc_status pbrt_d_include(parser *p, const token *d)
         return s;
     if (!f.len)
         return pbrt_fail_pos(p, f.line, f.col, "Include needs a file name");
-    /* pbrt-v4 (ResolveFilename): relative to the top-level file's folder */
-    size_t nb = p->base_dir && f.text[0] != '/' ? strlen(p->base_dir) : 0;
-    char *path = malloc(nb + f.len + 2);
+    char *path = pbrt_resolve_path(p, f.text);
     if (!path)
         return pbrt_out_of_memory(p);
-    if (nb)
-        snprintf(path, nb + f.len + 2, "%s/%s", p->base_dir, f.text);
-    else
-        memcpy(path, f.text, f.len + 1);
     s = parse_file(p, path, d);
     free(path);
     return s;
@@ -634,9 +642,7 @@ static mc_status parse_buffer(parser *p, const char *name, char *buf, size_t siz
     return s;
 }
 
-/* Read a whole regular file. Missing: MC_EUSAGE; there but unreadable: MC_EIO.
- * `at` is the Include directive (NULL for the top-level file). */
-static mc_status read_file(parser *p, const char *path, const token *at, char **out, size_t *size)
+mc_status pbrt_read_file(parser *p, const char *path, const token *at, char **out, size_t *size)
 {
     const char *file = at ? p->file : path;
     int line = at ? at->line : 0, col = at ? at->col : 0;
@@ -703,7 +709,7 @@ static mc_status parse_file(parser *p, const char *path, const token *at)
         return pbrt_fail_pos(p, at->line, at->col, "more than %d Include files", MAX_INCLUDE_COUNT);
     char *buf;
     size_t size;
-    mc_status s = read_file(p, path, at, &buf, &size);
+    mc_status s = pbrt_read_file(p, path, at, &buf, &size);
     if (s)
         return s;
     char *canon = realpath(path, NULL);

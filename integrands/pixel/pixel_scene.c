@@ -546,6 +546,49 @@ int mc_pixel_layout(const mc_pixel_scene *ps, unsigned effects, char *buf, size_
     return dims;
 }
 
+/* Meshes by the pbrt shape they came from (triangle counts after subdivision),
+ * and the meshes that carry vertex normals and uv, by where they were defined. */
+static void print_mesh_info(const mc_scene *s, FILE *out)
+{
+    static const char *const sources[] = {"trianglemesh", "bilinearmesh", "loopsubdiv", "plymesh",
+                                          NULL};
+    fprintf(out, "mesh triangles:");
+    int listed = 0;
+    for (int k = 0; sources[k]; k++) {
+        size_t n = 0, tri = 0;
+        for (size_t i = 0; i < s->n_shapes; i++)
+            if (s->shapes[i].kind == MC_SHAPE_MESH && !strcmp(s->shapes[i].source, sources[k])) {
+                n++;
+                tri += s->shapes[i].n_triangles;
+            }
+        if (n)
+            fprintf(out, "%s %s %zu (%zu triangles%s)", listed++ ? "," : "", sources[k], n, tri,
+                    k == 2 ? " after subdivision" : "");
+    }
+    fprintf(out, "%s\n", listed ? "" : " none");
+    for (int attr = 0; attr < 2; attr++) {
+        size_t meshes = 0, with = 0;
+        for (size_t i = 0; i < s->n_shapes; i++)
+            if (s->shapes[i].kind == MC_SHAPE_MESH) {
+                meshes++;
+                with += (attr ? s->shapes[i].uv : s->shapes[i].n0) != NULL;
+            }
+        fprintf(out, "vertex %s: %zu of %zu meshes", attr ? "uv" : "normals", with, meshes);
+        size_t shown = 0;
+        for (size_t i = 0; i < s->n_shapes && shown <= 4; i++) {
+            const mc_shape *sh = &s->shapes[i];
+            if (sh->kind != MC_SHAPE_MESH || !(attr ? sh->uv : sh->n0))
+                continue;
+            if (shown++ == 4)
+                fprintf(out, ", ...");
+            else
+                fprintf(out, "%s%s %s:%d:%d", shown == 1 ? " (" : ", ", sh->source, sh->file,
+                        sh->line, sh->column);
+        }
+        fprintf(out, "%s\n", shown ? ")" : "");
+    }
+}
+
 void mc_pixel_print_info(const mc_pixel_scene *ps, long spp, FILE *out)
 {
     const mc_scene *s = &ps->scene;
@@ -578,6 +621,7 @@ void mc_pixel_print_info(const mc_pixel_scene *ps, long spp, FILE *out)
     }
     fprintf(out, "shapes: %zu (meshes %zu with %zu triangles, spheres %zu, disks %zu)\n",
             s->n_shapes, meshes, triangles, spheres, disks);
+    print_mesh_info(s, out);
     size_t diffuse = 0, phong = 0;
     for (size_t i = 0; i < s->n_materials; i++) {
         if (s->materials[i].kind == MC_MATERIAL_PHONG)

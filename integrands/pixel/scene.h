@@ -5,7 +5,8 @@
  * Supported subset of pbrt-v4 (https://pbrt.org/fileformat-v4): see
  * scenes/README.md. Shapes keep their analytic form where the renderer needs it
  * (spheres and disks as emitters); meshes are triangle lists (bilinear patches
- * and loop-subdivision surfaces are stored as their control triangles).
+ * and PLY quads as two triangles each, loop-subdivision surfaces subdivided,
+ * with their limit normals as vertex normals).
  *
  * Motion (ActiveTransform / TransformTimes): a shape whose object-to-world
  * transform differs between the start and end time stores both poses (p1,
@@ -77,7 +78,9 @@ typedef struct mc_shape {
     double *p0, *p1;     /* 3 * n_vertices: positions at start and end time (p1 NULL when static) */
     double *n0;          /* 3 * n_vertices unit shading normals or NULL */
     double *n1;          /* the same at the end pose (moving meshes with normals), or NULL */
+    double *uv;          /* 2 * n_vertices texture coordinates ("point2 uv", PLY u v), or NULL */
     uint32_t *indices;   /* 3 * n_triangles */
+    const char *source;  /* the pbrt shape it came from ("trianglemesh", "plymesh", ...) */
     /* MC_SHAPE_SPHERE and MC_SHAPE_DISK (a disk is centred at `center`, facing
      * `normal`; pbrt's height is folded into the center) */
     mc_vec3 center0, center1;
