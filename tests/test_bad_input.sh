@@ -11,7 +11,9 @@
 #   `mcvar render FILE --spp 1 -m 2 -o DIR`. The first line of each file ends in
 #   `expect LINE:COL` (or `expect INCLUDED:LINE:COL` for an error inside an
 #   included file, relative to the file's folder); stderr must contain
-#   `FILE:LINE:COL: ` exactly.
+#   `FILE:LINE:COL: ` exactly. For a PLY mesh the scene reads, `expect
+#   PLY:LINE` (stderr has `PLY:LINE: `) or `expect PLY@OFFSET` (stderr has
+#   `PLY: byte OFFSET: `, a binary or gzip file).
 # - Command lines: tests/bad_input/commands.txt, `PATTERN | ARGUMENTS`.
 # - tests/bad_input/known_failures.txt names cases that fail today because of
 #   a bug reported elsewhere; they print XFAIL with the reason, and an
@@ -91,7 +93,8 @@ for f in "$corpus"/scenes/*.pbrt "$parser_corpus"/*.pbrt; do
     continue
   fi
   case "$expect" in
-  *.pbrt:*) want="$(dirname "$f")/$expect: " ;;
+  *.pbrt:* | *.ply:*) want="$(dirname "$f")/$expect: " ;;
+  *.ply@* | *.ply.gz@*) want="$(dirname "$f")/${expect%@*}: byte ${expect##*@}: " ;;
   *) want="$f:$expect: " ;;
   esac
   name=${f#"$(dirname "$(dirname "$f")")/"}

@@ -338,7 +338,7 @@ static void test_refused(void)
         {{0, 1, 2, 0, 1, 3}, 2, 1, "inconsistent orientation"},
         {{0, 1, 2, 0, 5, 6}, 2, 1, "the triangles at vertex 0 do not form one fan"},
         {{0, 1, 1}, 1, 1, "triangle 1 uses vertex 1 twice"},
-        {{0, 1, 2}, 1, 13, "13 levels make more than 16777216 triangles"},
+        {{0, 1, 2}, 1, 12, "12 levels make more than 4194304 triangles"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
         mc_loop_mesh m;

@@ -45,7 +45,7 @@
 #include "core/error.h"
 
 /* The most triangles a subdivision may make (4^levels times the input's). */
-#define MC_LOOP_MAX_TRIANGLES ((size_t)1 << 24)
+#define MC_LOOP_MAX_TRIANGLES ((size_t)1 << 22)
 
 typedef struct mc_loop_mesh {
     size_t n_vertices, n_triangles;
