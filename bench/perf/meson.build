@@ -5,3 +5,5 @@ benchmark('disk-sampling', executable('bench_disk', 'bench_disk.c', dependencies
 benchmark('shadow-rays', executable('bench_shadow_rays', 'bench_shadow_rays.c',
   dependencies: mcvar_dep), timeout: 600)
 benchmark('effect-cost', find_program('effect_cost.sh'), args: [mcvar_exe], timeout: 300)
+benchmark('geometry-load', executable('bench_geometry', 'bench_geometry.c', dependencies: mcvar_dep),
+  args: [meson.project_source_root()], timeout: 300)
