@@ -73,7 +73,8 @@ static mc_status subdivide(const double *p, size_t nv, const uint32_t *tri, size
 /* ---------------------------------------------------------------- tetrahedron */
 
 static const double tet_p[] = {1, 1, 1, 1, -1, -1, -1, 1, -1, -1, -1, 1};
-static const uint32_t tet_t[] = {0, 1, 2, 0, 3, 1, 0, 2, 3, 1, 3, 2}; /* counter-clockwise from outside */
+static const uint32_t tet_t[] = {0, 1, 2, 0, 3, 1,
+                                 0, 2, 3, 1, 3, 2}; /* counter-clockwise from outside */
 
 static void test_tetrahedron(void)
 {
@@ -82,7 +83,8 @@ static void test_tetrahedron(void)
     mc_status s = subdivide(tet_p, 4, tet_t, 4, 1, false, &m, &err);
     bool ok = s == MC_OK && m.n_vertices == 10 && m.n_triangles == 16 && !m.n;
     for (int i = 0; ok && i < 4; i++)
-        ok = near3(m.p + 3 * i, tet_p[3 * i] / 4, tet_p[3 * i + 1] / 4, tet_p[3 * i + 2] / 4, 1e-15);
+        ok =
+            near3(m.p + 3 * i, tet_p[3 * i] / 4, tet_p[3 * i + 1] / 4, tet_p[3 * i + 2] / 4, 1e-15);
     int edges = 0;
     for (int a = 0; ok && a < 4; a++)
         for (int b = a + 1; b < 4; b++) {
@@ -101,7 +103,8 @@ static void test_tetrahedron(void)
         double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
                        u[0] * w[1] - u[1] * w[0]};
         outward += n[0] * (a[0] + b[0] + c[0]) + n[1] * (a[1] + b[1] + c[1]) +
-                       n[2] * (a[2] + b[2] + c[2]) > 0;
+                       n[2] * (a[2] + b[2] + c[2]) >
+                   0;
     }
     check(ok && edges == 6 && outward == 16,
           "tetrahedron, level 1: 10 vertices, 16 triangles, old vertices at v/4, the 6 edge "
@@ -125,8 +128,8 @@ static void test_tetrahedron(void)
                 s3[k] = tet_p[3 * a + k] + tet_p[3 * b + k];
             long v = find_vertex(&m, 7 * s3[0] / 48, 7 * s3[1] / 48, 7 * s3[2] / 48);
             double len = sqrt(s3[0] * s3[0] + s3[1] * s3[1] + s3[2] * s3[2]);
-            limit_edges += v >= 4 && near3(m.n + 3 * v, -s3[0] / len, -s3[1] / len, -s3[2] / len,
-                                           1e-12);
+            limit_edges +=
+                v >= 4 && near3(m.n + 3 * v, -s3[0] / len, -s3[1] / len, -s3[2] / len, 1e-12);
         }
     check(ok && limit_edges == 6,
           "tetrahedron, level 1 limit: old vertices at v/5 with normal -v/|v|, edge vertices at "
@@ -179,7 +182,8 @@ static void test_icosahedron(void)
                 double u[3] = {B[0] - A[0], B[1] - A[1], B[2] - A[2]},
                        w[3] = {C[0] - A[0], C[1] - A[1], C[2] - A[2]};
                 double out = (u[1] * w[2] - u[2] * w[1]) * A[0] +
-                             (u[2] * w[0] - u[0] * w[2]) * A[1] + (u[0] * w[1] - u[1] * w[0]) * A[2];
+                             (u[2] * w[0] - u[0] * w[2]) * A[1] +
+                             (u[0] * w[1] - u[1] * w[0]) * A[2];
                 uint32_t t3[3] = {(uint32_t)a, (uint32_t)(out > 0 ? b : c),
                                   (uint32_t)(out > 0 ? c : b)};
                 memcpy(tri + 3 * nt++, t3, sizeof t3);
@@ -263,8 +267,8 @@ static void test_open_grid(void)
           err.msg);
     mc_loop_mesh_free(&m);
     s = subdivide(p, 9, tri, nt, 1, true, &m, &err);
-    ok = s == MC_OK && near3(m.p + 3 * 4, 1, 1, 0.5, 1e-15) && near3(m.n + 3 * 4, 0, 0, -1, 1e-12) &&
-         near3(m.p + 3, 1, 0, 0, 1e-15);
+    ok = s == MC_OK && near3(m.p + 3 * 4, 1, 1, 0.5, 1e-15) &&
+         near3(m.n + 3 * 4, 0, 0, -1, 1e-12) && near3(m.p + 3, 1, 0, 0, 1e-15);
     /* every normal on the side of -z, the boundary's too (pbrt-v4's rules agree) */
     size_t below = 0;
     for (size_t i = 0; ok && i < m.n_vertices; i++)
@@ -344,8 +348,8 @@ static void test_refused(void)
         mc_loop_mesh m;
         mc_error err = {{0}};
         mc_status s = subdivide(p, 7, cases[i].tri, cases[i].nt, cases[i].levels, true, &m, &err);
-        check(s == MC_EUSAGE && strstr(err.msg, cases[i].want) && !m.p,
-              "refused: %s (%s)", cases[i].want, err.msg);
+        check(s == MC_EUSAGE && strstr(err.msg, cases[i].want) && !m.p, "refused: %s (%s)",
+              cases[i].want, err.msg);
         mc_loop_mesh_free(&m);
     }
 }
@@ -355,15 +359,19 @@ static void test_refused(void)
 /* The test mesh: 5 vertices with normals and uv (values exact in float), a
  * quad, a triangle and a pentagon (skipped). */
 static const float ply_v[5][8] = {
-    {0, 0, 0, 0, 0, 1, 0, 0},       {1, 0, 0, 0, 0, 1, 1, 0},       {1, 1, 0, 0, 0.5f, 1, 1, 1},
-    {0, 1, 0, 0.25f, 0, 1, 0, 1},   {2, 0.5f, -1.5f, 0, 0, -1, 2, 0.5f},
+    {0, 0, 0, 0, 0, 1, 0, 0},
+    {1, 0, 0, 0, 0, 1, 1, 0},
+    {1, 1, 0, 0, 0.5f, 1, 1, 1},
+    {0, 1, 0, 0.25f, 0, 1, 0, 1},
+    {2, 0.5f, -1.5f, 0, 0, -1, 2, 0.5f},
 };
 static const int ply_f[3][6] = {{4, 0, 1, 2, 3}, {3, 1, 4, 2}, {5, 0, 1, 4, 2, 3}};
 static const char *const ply_props[8] = {"x", "y", "z", "nx", "ny", "nz", "u", "v"};
 
 static size_t ply_ascii(char *buf, size_t cap, const char *const names[8])
 {
-    size_t n = (size_t)snprintf(buf, cap, "ply\nformat ascii 1.0\ncomment test\nelement vertex 5\n");
+    size_t n =
+        (size_t)snprintf(buf, cap, "ply\nformat ascii 1.0\ncomment test\nelement vertex 5\n");
     for (int k = 0; k < 8; k++)
         n += (size_t)snprintf(buf + n, cap - n, "property float %s\n", names[k]);
     n += (size_t)snprintf(buf + n, cap - n,
@@ -373,7 +381,8 @@ static size_t ply_ascii(char *buf, size_t cap, const char *const names[8])
             n += (size_t)snprintf(buf + n, cap - n, "%g%c", ply_v[i][k], k == 7 ? '\n' : ' ');
     for (int f = 0; f < 3; f++)
         for (int k = 0; k <= ply_f[f][0]; k++)
-            n += (size_t)snprintf(buf + n, cap - n, "%d%c", ply_f[f][k], k == ply_f[f][0] ? '\n' : ' ');
+            n += (size_t)snprintf(buf + n, cap - n, "%d%c", ply_f[f][k],
+                                  k == ply_f[f][0] ? '\n' : ' ');
     return n;
 }
 
@@ -396,8 +405,8 @@ static size_t ply_binary(unsigned char *b, size_t cap, bool big)
                      "property float u\r\nproperty float v\r\n"
                      "element face 3\r\nproperty list %s %s\r\nend_header\r\n",
                      big ? "binary_big_endian" : "binary_little_endian", big ? "float" : "double",
-                     big ? "float" : "double", big ? "float" : "double", big ? "ushort uint" : "uchar int",
-                     big ? "vertex_index" : "vertex_indices");
+                     big ? "float" : "double", big ? "float" : "double",
+                     big ? "ushort uint" : "uchar int", big ? "vertex_index" : "vertex_indices");
     size_t n = (size_t)h;
     for (int i = 0; i < 5; i++)
         for (int k = 0; k < 8; k++) {
@@ -493,12 +502,12 @@ static void test_ply_variants(void)
         mc_ply_mesh q;
         size_t n = ply_ascii(text, sizeof text, sets[i]);
         mc_status s = mc_ply_read_memory("uv.ply", text, n, &q, &err);
-        uv_ok = uv_ok && s == MC_OK &&
-                (i < 3 ? q.uv && q.uv[2 * 4] == 2 && q.n : !q.uv && !q.n);
+        uv_ok = uv_ok && s == MC_OK && (i < 3 ? q.uv && q.uv[2 * 4] == 2 && q.n : !q.uv && !q.n);
         mc_ply_mesh_free(&q);
     }
-    check(uv_ok, "PLY uv as s t, texture_u texture_v, texture_s texture_t; none from u alone, no "
-                 "normals without nz %s",
+    check(uv_ok,
+          "PLY uv as s t, texture_u texture_v, texture_s texture_t; none from u alone, no "
+          "normals without nz %s",
           err.msg);
 }
 
@@ -610,35 +619,42 @@ static void test_scenes(void)
         "Shape \"loopsubdiv\" \"integer levels\" 2 \"point3 P\" [ 1 1 1 1 -1 -1 -1 1 -1 -1 -1 1 ]\n"
         "  \"integer indices\" [ 0 1 2 0 3 1 0 2 3 1 3 2 ]\n",
         dir, &sc, collect, &w, &err);
-    bool ok = s == MC_OK && sc.n_shapes == 2 && !strcmp(sc.shapes[0].source, "plymesh") &&
-              sc.shapes[0].n_triangles == 3 && sc.shapes[0].n0 && sc.shapes[0].uv &&
-              sc.shapes[0].p0[3 * 4 + 2] == -0.5 && sc.shapes[1].n_triangles == 64 &&
-              sc.shapes[1].n0 && !strstr(w.text, "control mesh") &&
-              strstr(w.text, "t.pbrt:3:7: warning: Shape \"plymesh\": faces with other than 3 or 4");
-    check(ok, "Shape \"plymesh\" (translated, normals and uv kept, the pentagon skipped with a "
-              "warning) and \"loopsubdiv\" (2 levels: 64 triangles with normals) %s",
+    bool ok =
+        s == MC_OK && sc.n_shapes == 2 && !strcmp(sc.shapes[0].source, "plymesh") &&
+        sc.shapes[0].n_triangles == 3 && sc.shapes[0].n0 && sc.shapes[0].uv &&
+        sc.shapes[0].p0[3 * 4 + 2] == -0.5 && sc.shapes[1].n_triangles == 64 && sc.shapes[1].n0 &&
+        !strstr(w.text, "control mesh") &&
+        strstr(w.text, "t.pbrt:3:7: warning: Shape \"plymesh\": faces with other than 3 or 4");
+    check(ok,
+          "Shape \"plymesh\" (translated, normals and uv kept, the pentagon skipped with a "
+          "warning) and \"loopsubdiv\" (2 levels: 64 triangles with normals) %s",
           err.msg);
     mc_scene_free(&sc);
     /* a missing PLY file is an error at its name; a malformed one at its own line */
-    s = mc_scene_load_string("t.pbrt", "WorldBegin\nShape \"plymesh\" \"string filename\" \"no.ply\"\n",
-                             dir, &sc, collect, &w, &err);
+    s = mc_scene_load_string("t.pbrt",
+                             "WorldBegin\nShape \"plymesh\" \"string filename\" \"no.ply\"\n", dir,
+                             &sc, collect, &w, &err);
     check(s == MC_EUSAGE && !strncmp(err.msg, "t.pbrt:2:35: cannot open", 24),
           "a missing PLY file: %s", err.msg);
     mc_scene_free(&sc);
     f = fopen(path, "wb");
     fputs("ply\nformat ascii 1.0\nelement vertex x\n", f);
     fclose(f);
-    s = mc_scene_load_string("t.pbrt", "WorldBegin\nShape \"plymesh\" \"string filename\" \"mesh.ply\"\n",
+    s = mc_scene_load_string("t.pbrt",
+                             "WorldBegin\nShape \"plymesh\" \"string filename\" \"mesh.ply\"\n",
                              dir, &sc, collect, &w, &err);
     char want[512];
-    snprintf(want, sizeof want, "%s:3: element 'vertex': 'x' is not a count (read by Shape "
-             "\"plymesh\" at t.pbrt:2:7)", path);
+    snprintf(want, sizeof want,
+             "%s:3: element 'vertex': 'x' is not a count (read by Shape "
+             "\"plymesh\" at t.pbrt:2:7)",
+             path);
     check(s == MC_EUSAGE && !strcmp(err.msg, want), "a malformed PLY file: %s", err.msg);
     mc_scene_free(&sc);
-    s = mc_scene_load_string("t.pbrt",
-                             "WorldBegin\nShape \"loopsubdiv\" \"point3 P\" [ 0 0 0 1 0 0 0 1 0 0 0 1 ]\n"
-                             "  \"integer indices\" [ 0 1 2 0 1 3 ]\n",
-                             NULL, &sc, collect, &w, &err);
+    s = mc_scene_load_string(
+        "t.pbrt",
+        "WorldBegin\nShape \"loopsubdiv\" \"point3 P\" [ 0 0 0 1 0 0 0 1 0 0 0 1 ]\n"
+        "  \"integer indices\" [ 0 1 2 0 1 3 ]\n",
+        NULL, &sc, collect, &w, &err);
     check(s == MC_EUSAGE && strstr(err.msg, "t.pbrt:2:1: Shape \"loopsubdiv\": triangles 1 and 2"),
           "an inconsistently oriented loopsubdiv mesh: %s", err.msg);
     mc_scene_free(&sc);
@@ -736,8 +752,8 @@ static int test_killeroos(const char *root)
         size_t subdivided = 0, plys = 0;
         for (size_t k = 0; s == MC_OK && k < sc.n_shapes; k++) {
             const mc_shape *sh = &sc.shapes[k];
-            subdivided += !strcmp(sh->source, "loopsubdiv") && sh->n_triangles == 4 * control &&
-                          sh->n0;
+            subdivided +=
+                !strcmp(sh->source, "loopsubdiv") && sh->n_triangles == 4 * control && sh->n0;
             plys += !strcmp(sh->source, "plymesh") && sh->n_triangles == control;
         }
         check(s == MC_OK && (i < 2 ? subdivided : plys) == 2 && !strstr(w.text, "control mesh"),

@@ -130,7 +130,8 @@ int main(int argc, char **argv)
     snprintf(path, sizeof path, "%s/killeroo-simple.pbrt", dir);
     char *control = control_scene(dir);
     if (!control) {
-        fprintf(stderr, "bench_geometry: %s/geometry/killeroo.pbrt is not the expected control mesh\n",
+        fprintf(stderr,
+                "bench_geometry: %s/geometry/killeroo.pbrt is not the expected control mesh\n",
                 dir);
         return 1;
     }
@@ -148,12 +149,13 @@ int main(int argc, char **argv)
         triangles += sh->n_triangles;
         sub_triangles += !strcmp(sh->source, "loopsubdiv") ? sh->n_triangles : 0;
         bytes += poses * 3 * v * sizeof(double) + 3 * sh->n_triangles * sizeof(uint32_t);
-        extra += (sh->n0 ? poses * 3 * v * sizeof(double) : 0) + (sh->uv ? 2 * v * sizeof(double) : 0);
+        extra +=
+            (sh->n0 ? poses * 3 * v * sizeof(double) : 0) + (sh->uv ? 2 * v * sizeof(double) : 0);
     }
     mc_scene_free(&sc);
     printf("killeroo-simple, fastest of %d loads (CPU time):\n", REPEATS);
-    printf("  with subdivision (level 1, %zu of %zu triangles subdivided): %.3f s\n",
-           sub_triangles, triangles, t_sub);
+    printf("  with subdivision (level 1, %zu of %zu triangles subdivided): %.3f s\n", sub_triangles,
+           triangles, t_sub);
     printf("  parsing alone (the control meshes as trianglemesh):      %.3f s\n", t_parse);
     printf("  ratio: %.2f (subdivision and limit normals add %.3f s)\n", t_sub / t_parse,
            t_sub - t_parse);

@@ -63,8 +63,8 @@ static uint32_t shown(const uint32_t *names, uint32_t v) { return names ? names[
 
 /* Pair the half-edges of F (nf triangles over nv vertices). Errors name the
  * vertices through names (NULL: as they are). */
-static mc_status build_topo(const uint32_t *F, size_t nf, size_t nv, const uint32_t *names,
-                            topo *t, mc_error *err)
+static mc_status build_topo(const uint32_t *F, size_t nf, size_t nv, const uint32_t *names, topo *t,
+                            mc_error *err)
 {
     memset(t, 0, sizeof *t);
     t->nv = nv;
@@ -148,10 +148,7 @@ static uint32_t next_corner(const topo *t, uint32_t c)
 }
 
 /* ... and across the edge prev -> v (prevFace). */
-static uint32_t prev_corner(const topo *t, uint32_t c)
-{
-    return t->opp[3 * (c / 3) + PREV(c % 3)];
-}
+static uint32_t prev_corner(const topo *t, uint32_t c) { return t->opp[3 * (c / 3) + PREV(c % 3)]; }
 
 /* The one-ring of vertex v in pbrt-v4's order (ring gets fan + 1 entries at
  * most); its length, 0 when v's triangles are not one fan. */
@@ -246,7 +243,8 @@ static mc_status refine(const double *P, const uint32_t *F, const topo *t, uint3
     for (size_t e = 0; e < t->ne; e++) {
         uint32_t h = t->edge_h[e], o = t->opp[h];
         uint32_t a = F[h], b = F[3 * (h / 3) + NEXT(h % 3)];
-        mc_vec3 m = mc_vec3_scale(mc_vec3_add(point(P, a), point(P, b)), o == NONE ? 0.5 : 3.0 / 8.0);
+        mc_vec3 m =
+            mc_vec3_scale(mc_vec3_add(point(P, a), point(P, b)), o == NONE ? 0.5 : 3.0 / 8.0);
         if (o != NONE) {
             uint32_t c = F[3 * (h / 3) + PREV(h % 3)], d = F[3 * (o / 3) + PREV(o % 3)];
             m = mc_vec3_add(m, mc_vec3_scale(mc_vec3_add(point(P, c), point(P, d)), 1.0 / 8.0));
@@ -293,7 +291,8 @@ static mc_vec3 limit_normal(const double *L, uint32_t v, const uint32_t *ring, u
         double theta = M_PI / (n - 1);
         T = mc_vec3_scale(mc_vec3_add(r0, rl), sin(theta));
         for (uint32_t k = 1; k + 1 < n; k++)
-            T = mc_vec3_add(T, mc_vec3_scale(point(L, ring[k]), (2 * cos(theta) - 2) * sin(k * theta)));
+            T = mc_vec3_add(
+                T, mc_vec3_scale(point(L, ring[k]), (2 * cos(theta) - 2) * sin(k * theta)));
         T = mc_vec3_neg(T);
     }
     return mc_vec3_cross(S, T);
@@ -314,6 +313,41 @@ static mc_vec3 fan_normal(const double *L, uint32_t v, const uint32_t *ring, uin
     return boundary ? mc_vec3_neg(sum) : sum;
 }
 
+/* Replace *P by the limit positions of the mesh (F, t) and give it the limit
+ * normals *N. */
+static mc_status push_to_limit(const topo *t, const uint32_t *F, uint32_t *ring, double **P,
+                               double **N, mc_error *err)
+{
+    double *L = malloc(3 * t->nv * sizeof *L), *n3 = malloc(3 * t->nv * sizeof *n3);
+    if (!L || !n3) {
+        free(L);
+        free(n3);
+        return mc_error_set(err, MC_EIO, "out of memory");
+    }
+    for (uint32_t v = 0; v < t->nv; v++) {
+        bool boundary;
+        uint32_t n = one_ring(t, F, v, ring, &boundary);
+        double gamma = 1.0 / (n + 3.0 / (8.0 * loop_beta(n)));
+        put(L, v, weigh_ring(*P, v, ring, n, boundary, boundary ? 1.0 / 5.0 : gamma));
+    }
+    /* the normals from the limit positions, as pbrt-v4 */
+    for (uint32_t v = 0; v < t->nv; v++) {
+        bool boundary;
+        uint32_t n = one_ring(t, F, v, ring, &boundary);
+        mc_vec3 d = limit_normal(L, v, ring, n, boundary);
+        double len = mc_vec3_length(d);
+        if (!(len > 0) || !isfinite(len)) {
+            d = fan_normal(L, v, ring, n, boundary);
+            len = mc_vec3_length(d);
+        }
+        put(n3, v, len > 0 && isfinite(len) ? mc_vec3_scale(d, 1 / len) : mc_vec3_make(0, 0, 0));
+    }
+    free(*P);
+    *P = L;
+    *N = n3;
+    return MC_OK;
+}
+
 void mc_loop_mesh_free(mc_loop_mesh *m)
 {
     if (!m)
@@ -324,8 +358,8 @@ void mc_loop_mesh_free(mc_loop_mesh *m)
     memset(m, 0, sizeof *m);
 }
 
-mc_status mc_loop_subdivide(const double *p, size_t nv, const uint32_t *tri, size_t nt,
-                            int levels, bool limit, mc_loop_mesh *out, mc_error *err)
+mc_status mc_loop_subdivide(const double *p, size_t nv, const uint32_t *tri, size_t nt, int levels,
+                            bool limit, mc_loop_mesh *out, mc_error *err)
 {
     memset(out, 0, sizeof *out);
     if (nt == 0)
@@ -333,9 +367,8 @@ mc_status mc_loop_subdivide(const double *p, size_t nv, const uint32_t *tri, siz
     size_t total = nt;
     for (int l = 0; l < levels; l++) {
         if (total > MC_LOOP_MAX_TRIANGLES / 4)
-            return mc_error_set(err, MC_EUSAGE,
-                                "%d levels make more than %zu triangles from %zu", levels,
-                                MC_LOOP_MAX_TRIANGLES, nt);
+            return mc_error_set(err, MC_EUSAGE, "%d levels make more than %zu triangles from %zu",
+                                levels, MC_LOOP_MAX_TRIANGLES, nt);
         total *= 4;
     }
     if (nt > MC_LOOP_MAX_TRIANGLES || nv > NONE)
@@ -350,13 +383,13 @@ mc_status mc_loop_subdivide(const double *p, size_t nv, const uint32_t *tri, siz
     mc_status s = MC_OK;
     if (!remap || !names || !F) {
         s = mc_error_set(err, MC_EIO, "out of memory");
-        goto fail;
+        goto done;
     }
     memset(remap, 0xff, nv * sizeof *remap);
     for (size_t i = 0; i < 3 * nt; i++) {
         if (tri[i] >= nv) {
             s = mc_error_set(err, MC_EUSAGE, "index %u is past the %zu vertices", tri[i], nv);
-            goto fail;
+            goto done;
         }
         remap[tri[i]] = 0;
     }
@@ -371,25 +404,25 @@ mc_status mc_loop_subdivide(const double *p, size_t nv, const uint32_t *tri, siz
         F[i] = remap[tri[i]];
     if (!(P = malloc(3 * used * sizeof *P))) {
         s = mc_error_set(err, MC_EIO, "out of memory");
-        goto fail;
+        goto done;
     }
     for (size_t i = 0; i < used; i++)
         put(P, i, point(p, names[i]));
     size_t n_vertices = used, n_faces = nt;
     for (int level = 0;; level++) {
         if ((s = build_topo(F, n_faces, n_vertices, level ? NULL : names, &t, err)))
-            goto fail;
+            goto done;
         free(ring);
         if (!(ring = malloc(((size_t)t.max_fan + 1) * sizeof *ring))) {
             s = mc_error_set(err, MC_EIO, "out of memory");
-            goto fail;
+            goto done;
         }
         if (level == 0)
             for (uint32_t v = 0; v < n_vertices; v++) {
                 bool boundary;
                 if (!one_ring(&t, F, v, ring, &boundary)) {
                     s = not_a_fan(err, names, v);
-                    goto fail;
+                    goto done;
                 }
             }
         if (level == levels)
@@ -402,59 +435,20 @@ mc_status mc_loop_subdivide(const double *p, size_t nv, const uint32_t *tri, siz
         P = P2;
         F = F2;
         if (s)
-            goto fail;
+            goto done;
         n_vertices += t.ne;
         n_faces *= 4;
         topo_free(&t);
     }
-    if (!limit) {
-        out->p = P;
-        out->indices = F;
-        out->n_vertices = n_vertices;
-        out->n_triangles = n_faces;
-        topo_free(&t);
-        free(ring);
-        free(remap);
-        free(names);
-        return MC_OK;
-    }
-    /* push to the limit surface, then the normals from the limit positions */
-    double *L = malloc(3 * n_vertices * sizeof *L), *N = malloc(3 * n_vertices * sizeof *N);
-    if (!L || !N) {
-        free(L);
-        free(N);
-        s = mc_error_set(err, MC_EIO, "out of memory");
-        goto fail;
-    }
-    for (uint32_t v = 0; v < n_vertices; v++) {
-        bool boundary;
-        uint32_t n = one_ring(&t, F, v, ring, &boundary);
-        double gamma = 1.0 / (n + 3.0 / (8.0 * loop_beta(n)));
-        put(L, v, weigh_ring(P, v, ring, n, boundary, boundary ? 1.0 / 5.0 : gamma));
-    }
-    for (uint32_t v = 0; v < n_vertices; v++) {
-        bool boundary;
-        uint32_t n = one_ring(&t, F, v, ring, &boundary);
-        mc_vec3 nv3 = limit_normal(L, v, ring, n, boundary);
-        double len = mc_vec3_length(nv3);
-        if (!(len > 0) || !isfinite(len)) {
-            nv3 = fan_normal(L, v, ring, n, boundary);
-            len = mc_vec3_length(nv3);
-        }
-        put(N, v, len > 0 && isfinite(len) ? mc_vec3_scale(nv3, 1 / len) : mc_vec3_make(0, 0, 0));
-    }
-    free(P);
-    out->p = L;
-    out->n = N;
+    if (limit && (s = push_to_limit(&t, F, ring, &P, &out->n, err)))
+        goto done;
+    out->p = P;
     out->indices = F;
     out->n_vertices = n_vertices;
     out->n_triangles = n_faces;
-    topo_free(&t);
-    free(ring);
-    free(remap);
-    free(names);
-    return MC_OK;
-fail:
+    P = NULL;
+    F = NULL;
+done:
     topo_free(&t);
     free(ring);
     free(remap);

@@ -30,11 +30,10 @@ static const struct {
     const char *name;
     ply_type type;
 } type_names[] = {
-    {"char", T_I8},     {"int8", T_I8},     {"uchar", T_U8},     {"uint8", T_U8},
-    {"short", T_I16},   {"int16", T_I16},   {"ushort", T_U16},   {"uint16", T_U16},
-    {"int", T_I32},     {"int32", T_I32},   {"uint", T_U32},     {"uint32", T_U32},
-    {"float", T_F32},   {"float32", T_F32}, {"double", T_F64},   {"float64", T_F64},
-    {NULL, T_I8},
+    {"char", T_I8},     {"int8", T_I8},    {"uchar", T_U8},   {"uint8", T_U8},    {"short", T_I16},
+    {"int16", T_I16},   {"ushort", T_U16}, {"uint16", T_U16}, {"int", T_I32},     {"int32", T_I32},
+    {"uint", T_U32},    {"uint32", T_U32}, {"float", T_F32},  {"float32", T_F32}, {"double", T_F64},
+    {"float64", T_F64}, {NULL, T_I8},
 };
 
 static const size_t type_size[] = {1, 1, 2, 2, 4, 4, 4, 8};
@@ -42,7 +41,14 @@ static const size_t type_size[] = {1, 1, 2, 2, 4, 4, 4, 8};
 static bool is_integer(ply_type t) { return t != T_F32 && t != T_F64; }
 
 /* What a property is for in the mesh. */
-typedef enum role { R_NONE, R_X, R_Y, R_Z, R_NX, R_NY, R_NZ, R_U, R_V, R_INDICES, R_FACE_INDEX } role;
+typedef enum role {
+    R_NONE,
+    R_X, R_Y, R_Z,    /* positions, */
+    R_NX, R_NY, R_NZ, /* normals, */
+    R_U, R_V,         /* texture coordinates (in this order: read_property relies on it) */
+    R_INDICES,        /* the face list */
+    R_FACE_INDEX,     /* pbrt-v4's face_indices */
+} role;
 
 typedef struct property {
     char name[MAX_NAME];
@@ -321,8 +327,8 @@ static mc_status read_header(reader *r)
                 if (!parse_type(w[2], &q.count_type) || !parse_type(w[3], &q.type))
                     return fail_line(r, r->line, "unknown type in list '%.40s'", w[4]);
                 if (!is_integer(q.count_type))
-                    return fail_line(r, r->line, "the count of list '%.40s' must be an integer type",
-                                     w[4]);
+                    return fail_line(r, r->line,
+                                     "the count of list '%.40s' must be an integer type", w[4]);
                 name = w[4];
             } else {
                 if (n != 3)
@@ -334,7 +340,8 @@ static mc_status read_header(reader *r)
             if (strlen(name) >= MAX_NAME)
                 return fail_line(r, r->line, "property name longer than %d bytes", MAX_NAME - 1);
             if (find_prop(e, name))
-                return fail_line(r, r->line, "a second property '%s' in element '%s'", name, e->name);
+                return fail_line(r, r->line, "a second property '%s' in element '%s'", name,
+                                 e->name);
             strcpy(q.name, name);
             e->props[e->n_props++] = q;
             continue;
@@ -363,7 +370,7 @@ static mc_status read_header(reader *r)
         element *el = &r->elements[i];
         size_t row = 0;
         for (int k = 0; k < el->n_props; k++)
-            row += r->fmt == F_ASCII ? 1
+            row += r->fmt == F_ASCII   ? 1
                    : el->props[k].list ? type_size[el->props[k].count_type]
                                        : type_size[el->props[k].type];
         if (row && el->count > left / row)
@@ -450,16 +457,25 @@ static mc_status binary_value(reader *r, ply_type t, double *out)
             b[i] = b[n - 1 - i];
             b[n - 1 - i] = c;
         }
-    switch (t) {
-    case T_I8: { int8_t v; memcpy(&v, b, 1); *out = v; break; }
-    case T_U8: *out = b[0]; break;
-    case T_I16: { int16_t v; memcpy(&v, b, 2); *out = v; break; }
-    case T_U16: { uint16_t v; memcpy(&v, b, 2); *out = v; break; }
-    case T_I32: { int32_t v; memcpy(&v, b, 4); *out = v; break; }
-    case T_U32: { uint32_t v; memcpy(&v, b, 4); *out = v; break; }
-    case T_F32: { float v; memcpy(&v, b, 4); *out = v; break; }
-    case T_F64: { double v; memcpy(&v, b, 8); *out = v; break; }
-    }
+    union {
+        int8_t i8;
+        uint8_t u8;
+        int16_t i16;
+        uint16_t u16;
+        int32_t i32;
+        uint32_t u32;
+        float f32;
+        double f64;
+    } v;
+    memcpy(&v, b, n);
+    *out = t == T_I8    ? v.i8
+           : t == T_U8  ? v.u8
+           : t == T_I16 ? v.i16
+           : t == T_U16 ? v.u16
+           : t == T_I32 ? v.i32
+           : t == T_U32 ? v.u32
+           : t == T_F32 ? v.f32
+                        : v.f64;
     return MC_OK;
 }
 
