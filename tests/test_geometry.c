@@ -32,7 +32,8 @@
  *   NAME: byte OFFSET.
  * - With `--killeroo SOURCE_ROOT`: the killeroo scenes beside the project
  *   (SOURCE_ROOT/../shared/scenes/killeroos, or ../../shared; exit 77 when
- *   absent): killeroo-ply's plymesh has the triangles of the control mesh,
+ *   absent): killeroo-ply's plymesh has the triangles of the control mesh
+ *   (the same indices, the same positions once rounded to float),
  *   killeroo-simple and killeroo-moving load subdivided (4 x 8316 triangles
  *   per killeroo) without a control-mesh warning.
  * Prints one line per check and `N passed, M failed`. */
@@ -732,12 +733,15 @@ static int test_killeroos(const char *root)
     double worst = 0;
     ok = ok && a->n_vertices == b->n_vertices && a->n_triangles == b->n_triangles &&
          !memcmp(a->indices, b->indices, 3 * a->n_triangles * sizeof *a->indices);
-    for (size_t i = 0; ok && i < 3 * a->n_vertices; i++)
+    size_t float_differ = 0;
+    for (size_t i = 0; ok && i < 3 * a->n_vertices; i++) {
         worst = fmax(worst, fabs(a->p0[i] - b->p0[i]) / fmax(1, fabs(a->p0[i])));
-    check(ok && worst <= 1e-6,
-          "killeroo.ply has the control mesh's %zu triangles (same indices; positions within %.2g "
-          "relative: the PLY holds floats) %s",
-          a ? a->n_triangles : 0, worst, err.msg);
+        float_differ += (float)a->p0[i] != (float)b->p0[i];
+    }
+    check(ok && worst <= 1e-6 && float_differ == 0,
+          "killeroo.ply has the control mesh's %zu triangles: the same indices, positions equal "
+          "once rounded to float (the PLY's type; %zu differ, %.2g relative as doubles) %s",
+          a ? a->n_triangles : 0, float_differ, worst, err.msg);
     size_t control = ok ? a->n_triangles : 0;
     mc_scene_free(&tm);
     mc_scene_free(&ply);

@@ -557,7 +557,8 @@ static void print_mesh_info(const mc_scene *s, FILE *out)
     for (int k = 0; sources[k]; k++) {
         size_t n = 0, tri = 0;
         for (size_t i = 0; i < s->n_shapes; i++)
-            if (s->shapes[i].kind == MC_SHAPE_MESH && !strcmp(s->shapes[i].source, sources[k])) {
+            if (s->shapes[i].kind == MC_SHAPE_MESH && s->shapes[i].source &&
+                !strcmp(s->shapes[i].source, sources[k])) {
                 n++;
                 tri += s->shapes[i].n_triangles;
             }
