@@ -1,7 +1,8 @@
 /* pbrt_builders.c: the directives of the pbrt-v4 scene format that direct
  * lighting needs (the list is in scenes/README.md), which build an mc_scene
  * (scene.h): transforms, the camera, film, sampler and filter, textures,
- * materials, lights, shapes and the graphics state.
+ * materials, lights, shapes (PLY files through ply.h, Loop subdivision
+ * surfaces through loop_subdiv.h) and the graphics state.
  *
  * The semantics follow pbrt-v4's BasicSceneBuilder (src/pbrt/scene.cpp): a
  * current transform for the start and the end time (ActiveTransform),

@@ -744,8 +744,8 @@ void pbrt_scene_defaults(mc_scene *sc)
     sc->camera.shutter_close = 1;
     sc->xres = 1280;
     sc->yres = 720;
-    /* With no PixelFilter the box of radius 0.5 (issue 5: "box by default");
-     * pbrt-v4's own default is its Gaussian. */
+    /* With no PixelFilter the box of radius 0.5, the simplest footprint
+     * (scenes/README.md); pbrt-v4's own default is its Gaussian. */
     sc->filter = (mc_filter){MC_FILTER_BOX, {0.5, 0.5}, 0.5, 1.0 / 3.0, 1.0 / 3.0};
     sc->pixel_samples = 16;
     sc->time_start = 0;
