@@ -55,3 +55,7 @@ if meson_prog.found()
 endif
 test('check-layers', find_program('check_layers.sh'), args: [meson.project_source_root()])
 test('check-refs', find_program('check_refs.sh'), args: [meson.project_source_root()])
+test_geometry = executable('test_geometry', 'test_geometry.c', dependencies: mcvar_dep)
+test('geometry', test_geometry)
+# the killeroo scenes beside the project (../shared/scenes/killeroos); skipped when absent
+test('geometry-killeroo', test_geometry, args: ['--killeroo', meson.project_source_root()])
