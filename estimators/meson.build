@@ -10,3 +10,4 @@ lib_sources += files(
   'roulette.c',
   'mis.c',
 )
+subdir('samplers')

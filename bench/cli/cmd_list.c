@@ -143,6 +143,8 @@ int mc_cmd_list(int argc, char **argv)
         list_scenes(stdout);
     else if (!strcmp(what, "warps"))
         mc_list_warps(stdout);
+    else if (!strcmp(what, "samplers"))
+        mc_list_samplers(stdout);
     else if (!strcmp(what, "all")) {
         list_estimators(stdout);
         printf("\n");

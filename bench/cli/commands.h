@@ -17,9 +17,12 @@ int mc_cmd_bounds(int argc, char **argv);
 int mc_cmd_render(int argc, char **argv);
 int mc_cmd_reference(int argc, char **argv);
 int mc_cmd_info(int argc, char **argv);
+int mc_cmd_points(int argc, char **argv);
 
 /* `mcvar list warps`: every warp with its parameters (bench/cli/cmd_warp.c). */
 void mc_list_warps(FILE *out);
+/* `mcvar list samplers` (bench/cli/cmd_points.c). */
+void mc_list_samplers(FILE *out);
 
 /* `render` and `reference` (bench/cli/cmd_render.c): parse SCENE -e --spp
  * -m -s -t -o and the extra flags of a command (a NULL-terminated list; their

@@ -14,8 +14,9 @@ static const command commands[] = {
     {"sweep", mc_cmd_sweep,
      "sweep [-i SPEC]... [-e SPEC]... [-n LIST|A..B] [-m M] [-s SEED] [-t THREADS] [-o DIR] "
      "[--quick] | --resume DIR"},
-    {"list", mc_cmd_list, "list [estimators|integrands|scenes|warps]"},
+    {"list", mc_cmd_list, "list [estimators|integrands|samplers|scenes|warps]"},
     {"warp", mc_cmd_warp, "warp SPEC -n N [-s SEED] [--samples FILE.csv] [--image FILE.png]"},
+    {"points", mc_cmd_points, "points SAMPLER -n N -d D [-s SEED] [--padding groups|global] [--groups LIST] [--csv FILE] [--image FILE.png]"},
     {"render", mc_cmd_render, "render SCENE [-e SPEC] [--spp N] [-m M] [-s SEED] [-t THREADS] [-o DIR]"},
     {"reference", mc_cmd_reference, "reference SCENE [--spp N] -o FILE.exr"},
     {"info", mc_cmd_info, "info SCENE"},

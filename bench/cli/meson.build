@@ -8,5 +8,6 @@ mcvar_exe = executable('mcvar',
   'cmd_render.c',
   'cmd_reference.c',
   'cmd_info.c',
+  'cmd_points.c',
   dependencies: mcvar_dep,
   install: true)
