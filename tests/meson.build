@@ -8,6 +8,8 @@ csv_untimed = executable('csv_untimed', 'csv_untimed.c', dependencies: mcvar_dep
 test('cli', find_program('test_cli.sh'), args: [mcvar_exe, csv_untimed], timeout: 300)
 test('resume', find_program('test_resume.sh'), args: [mcvar_exe, csv_untimed], timeout: 600)
 subdir('fuzz')
+test('samplers', executable('test_samplers', 'test_samplers.c', dependencies: mcvar_dep),
+  timeout: 300)
 test('analysis', executable('test_analysis', 'test_analysis.c', dependencies: mcvar_dep))
 test('warps-chi2', executable('test_warps_chi2', 'test_warps_chi2.c', dependencies: mcvar_dep),
   timeout: 600)

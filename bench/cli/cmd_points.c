@@ -36,9 +36,13 @@ void mc_list_samplers(FILE *out)
         fprintf(out, "  %-12s %s\n", (*t)->name, (*t)->summary);
         for (const mc_param *p = (*t)->params; p->key; p++)
             fprintf(out, "    %-11s %-8s default %-12s %s\n", p->key, p->type, p->def, p->help);
-        fprintf(out, "    %-11s %-8s default %-12s %s\n", "padding", "name", "groups",
-                (*t)->global_padding ? "groups or global"
-                                     : "groups only (a 2-D sequence: wider groups are split)");
+        if ((*t)->max_stream_dim < MC_SAMPLER_MAX_DIM)
+            fprintf(out, "    %-11s %-8s default %-12s groups, or global for d <= %d (a %d-D "
+                    "sequence: wider groups are split)\n", "padding", "name", "groups",
+                    (*t)->max_stream_dim, (*t)->max_stream_dim);
+        else
+            fprintf(out, "    %-11s %-8s default %-12s groups or global\n", "padding", "name",
+                    "groups");
     }
 }
 

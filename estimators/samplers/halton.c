@@ -6,7 +6,12 @@
  * RandomizeStrategy::Owen (Pharr, Jakob, Humphreys, "Physically Based
  * Rendering", 4th ed., 2023, section 8.6): the permutation applied to digit k
  * is keyed by a hash of the seed and the digits before it, so points that
- * share their first k digits share the permutation of digit k+1.
+ * share their first k digits share the permutation of digit k+1. Each
+ * permutation is a random affine map d -> (a d + c) mod b of the prime base b,
+ * a uniform on 1..b-1 and c on 0..b-1: one digit's image is uniform and two
+ * distinct digits go to a uniform pair of distinct digits, which is all that
+ * the variance of a scrambled net depends on (Owen 2003, "Variance with
+ * alternative scramblings of digital nets", ACM TOMACS 13(4)).
  *
  * Digits are scrambled while the cell they fix is wider than 2^-40; the rest
  * of the (infinitely many, independently permuted) digits is a uniform
@@ -53,14 +58,9 @@ static double owen_radical_inverse(uint64_t a, unsigned base, uint64_t seed)
     for (; weight * base > finest_cell; weight *= inv_base) {
         unsigned digit = (unsigned)(a % base);
         a /= base;
-        unsigned permuted;
-        if (base == 2) {
-            permuted = digit ^ (unsigned)(prefix >> 63);
-        } else {
-            mc_permutation p;
-            mc_permutation_init(&p, base, prefix);
-            permuted = (unsigned)mc_permutation_apply(&p, digit);
-        }
+        uint64_t h = mc_sampler_mix(prefix);
+        unsigned mul = 1 + (unsigned)((uint32_t)h % (base - 1)), add = (unsigned)((h >> 32) % base);
+        unsigned permuted = (mul * digit + add) % base;
         value += permuted * weight;
         prefix = mc_sampler_mix(prefix ^ (digit + 1));
     }
@@ -84,7 +84,6 @@ const mc_sampler_type mc_sampler_halton = {
     .name = "halton",
     .summary = "Halton (prime bases), Owen-scrambled by hashing each digit's prefix",
     .params = halton_params,
-    .global_padding = true,
     .max_stream_dim = MC_SAMPLER_MAX_DIM,
     .init = halton_init,
     .randomize = halton_randomize,

@@ -21,7 +21,6 @@ const mc_sampler_type mc_sampler_independent = {
     .name = "independent",
     .summary = "the replicate's generator in order (the default; variance 1/n)",
     .params = independent_params,
-    .global_padding = true,
     .max_stream_dim = MC_SAMPLER_MAX_DIM,
     .fill = independent_fill,
 };

@@ -69,7 +69,6 @@ const mc_sampler_type mc_sampler_lattice = {
     .name = "lattice",
     .summary = "rank-1 lattice (Cools-Kuo-Nuyens 2006 vector), Cranley-Patterson shift",
     .params = lattice_params,
-    .global_padding = true,
     .max_stream_dim = MC_SAMPLER_MAX_DIM,
     .init = lattice_init,
     .randomize = lattice_randomize,

@@ -56,7 +56,6 @@ const mc_sampler_type mc_sampler_lhs = {
     .name = "lhs",
     .summary = "Latin hypercube: each dimension's n strata, one point each, randomly permuted",
     .params = lhs_params,
-    .global_padding = true,
     .max_stream_dim = MC_SAMPLER_MAX_DIM,
     .init = lhs_init,
     .randomize = lhs_randomize,

@@ -19,7 +19,9 @@
  * uniform scramble (Owen 1995), where `sobol` uses a hash for the flips; the
  * candidate search of Christensen et al. is not implemented.
  *
- * Padding: groups only (it is a 2-D sequence); a group of three is a 2-D
+ * Padding: groups, or global for d <= 2 (it is a 2-D sequence; under global
+ * the index is not permuted, so every prefix of 2^k points is a net, the
+ * progressive property). Under groups a group of three is a 2-D
  * stream and a 1-D stream (the first coordinate, a scrambled (0,1) sequence),
  * each randomized and index-permuted on its own. Theory: as Owen-scrambled
  * nets, variance O(n^-3 log n) for smooth 2-D f and O(n^-3/2) across a
@@ -120,7 +122,6 @@ const mc_sampler_type mc_sampler_pmj02 = {
     .name = "pmj02",
     .summary = "progressive (0,2) sequence: a fully random Owen tree over the Sobol' pair",
     .params = pmj02_params,
-    .global_padding = false,
     .max_stream_dim = 2,
     .init = pmj02_init,
     .randomize = pmj02_randomize,

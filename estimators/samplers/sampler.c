@@ -92,12 +92,6 @@ mc_status mc_sampler_config_parse(const mc_spec *spec, const char *name, bool ke
         return mc_error_set(err, MC_EIO, "out of memory");
     cfg->type = type;
     cfg->padding = strcmp(padding, "global") ? MC_PADDING_GROUPS : MC_PADDING_GLOBAL;
-    if (cfg->padding == MC_PADDING_GLOBAL && !type->global_padding) {
-        free(cfg);
-        return mc_error_set(err, MC_EUSAGE,
-                            "sampler '%s' supports padding=groups only (it is a %d-D sequence)",
-                            type->name, type->max_stream_dim);
-    }
     mc_strbuf canonical = {0};
     mc_strbuf_printf(&canonical, "%s:", type->name);
     if (type->parse && (s = type->parse(spec, &cfg->params, &canonical, err))) {
@@ -186,7 +180,7 @@ void mc_sampler_randomize(mc_sampler *s, mc_rng *rng, uint64_t n)
     s->n = n;
     s->rng = rng;
     s->next = 0;
-    if (s->cfg->padding == MC_PADDING_GROUPS)
+    if (s->cfg->padding == MC_PADDING_GROUPS && !s->cfg->type->fill)
         for (int k = 0; k < s->n_streams; k++)
             mc_permutation_init(&s->index_perm[k], n, mc_rng_next(rng));
     if (s->cfg->type->randomize)
@@ -230,6 +224,7 @@ void mc_permutation_init(mc_permutation *p, uint64_t n, uint64_t seed)
     p->k0 = mc_sampler_mix(seed);
     p->k1 = mc_sampler_mix(p->k0) | 1;
     p->k2 = mc_sampler_mix(p->k1) | 1;
+    p->offset = mc_sampler_mix(p->k2) % n;
 }
 
 bool mc_sampler_is_02_net(const double *points, uint64_t n, size_t stride, int *bad_a)

@@ -68,9 +68,10 @@ typedef struct mc_sampler mc_sampler;
 /* A pseudo-random permutation of [0, n) keyed by a seed: a keyed bijection of
  * [0, 2^ceil(log2 n)) applied until the value falls below n (cycle walking;
  * Black and Rogaway 2002, "Ciphers with arbitrary finite domains"), fewer
- * than two rounds on average. */
+ * than two rounds on average, then a rotation by a uniform offset, so that
+ * the image of any one i is uniform on [0, n) (to within n / 2^64). */
 typedef struct mc_permutation {
-    uint64_t n, mask, k0, k1, k2;
+    uint64_t n, mask, k0, k1, k2, offset;
     int shift;
 } mc_permutation;
 
@@ -94,7 +95,8 @@ static inline uint64_t mc_permutation_apply(const mc_permutation *p, uint64_t i)
     do
         i = mc_permutation_round(p, i);
     while (i >= p->n);
-    return i;
+    i += p->offset;
+    return i >= p->n ? i - p->n : i;
 }
 
 /* One stream: a run of dimensions filled from one randomized sequence. Under
@@ -109,8 +111,8 @@ typedef struct mc_sampler_type {
     const char *name;
     const char *summary;
     const mc_param *params;  /* the type's own keys (padding is common), ends with {NULL} */
-    bool global_padding;     /* padding=global is supported */
-    int max_stream_dim;      /* dimensions one randomized sequence provides */
+    int max_stream_dim;      /* dimensions one randomized sequence provides: wider
+                              * groups are split, padding=global needs d <= it */
     /* Read the type's keys from spec into *params (freed with free) and append
      * them, canonical, to canonical ("key=value," each). May be NULL. */
     mc_status (*parse)(const mc_spec *spec, void **params, mc_strbuf *canonical, mc_error *err);

@@ -225,7 +225,6 @@ const mc_sampler_type mc_sampler_sobol = {
     .name = "sobol",
     .summary = "Sobol' (Joe-Kuo 2008 directions), Owen-scrambled by hashing (Burley 2020)",
     .params = sobol_params,
-    .global_padding = true,
     .max_stream_dim = MC_SAMPLER_MAX_DIM,
     .parse = sobol_parse,
     .init = sobol_init,
