@@ -13,9 +13,11 @@
  * the variance of a scrambled net depends on (Owen 2003, "Variance with
  * alternative scramblings of digital nets", ACM TOMACS 13(4)).
  *
- * Digits are scrambled while the cell they fix is wider than 2^-40; the rest
- * of the (infinitely many, independently permuted) digits is a uniform
- * position in that cell, drawn from the hash of the digits so far.
+ * For n points, the first K digits in base b are scrambled, b^K >= n: those
+ * are the K lowest digits of the index, distinct for every point, so below
+ * depth K each point has a cell of its own and the rest of its (infinitely
+ * many, independently permuted) digits is exactly a uniform position in that
+ * cell, drawn from the hash of the digits so far.
  *
  * Padding: groups use the bases 2, 3, 5, ... afresh in each group; global
  * uses the first d primes (2 .. 127). Theory (Owen 2017, "A randomized Halton
@@ -35,36 +37,55 @@ static const unsigned primes[MC_SAMPLER_MAX_DIM] = {
     59, 61, 67, 71, 73, 79, 83, 89, 97, 101, 103, 107, 109, 113, 127,
 };
 
-static const double finest_cell = 0x1.0p-40;
+typedef struct halton_state {
+    int depth[MC_SAMPLER_MAX_DIM]; /* K for the j-th prime */
+    uint64_t seeds[];              /* one per dimension of the point */
+} halton_state;
 
 static mc_status halton_init(mc_sampler *s, mc_error *err)
 {
-    s->state = calloc((size_t)s->layout.d, sizeof(uint64_t));
+    s->state = calloc(1, sizeof(halton_state) + (size_t)s->layout.d * sizeof(uint64_t));
     return s->state ? MC_OK : mc_error_set(err, MC_EIO, "out of memory");
 }
 
 static void halton_randomize(mc_sampler *s, mc_rng *rng)
 {
-    uint64_t *seeds = s->state;
+    halton_state *st = s->state;
+    for (int j = 0; j < MC_SAMPLER_MAX_DIM; j++) {
+        st->depth[j] = 0;
+        for (uint64_t cells = 1; cells < s->n; cells *= primes[j])
+            st->depth[j]++;
+    }
     for (int j = 0; j < s->layout.d; j++)
-        seeds[j] = mc_rng_next(rng);
+        st->seeds[j] = mc_rng_next(rng);
 }
 
-/* The scrambled radical inverse of a in base b. */
-static double owen_radical_inverse(uint64_t a, unsigned base, uint64_t seed)
+/* The scrambled radical inverse of a in base b, depth digits scrambled. The
+ * affine map's a and c come from the hash by multiply-high (Lemire 2019,
+ * "Fast random integer generation in an interval"), uniform to within
+ * b / 2^32; base 2 is a flip of each bit. */
+static double owen_radical_inverse(uint32_t a, unsigned base, int depth, uint64_t seed)
 {
     double inv_base = 1.0 / base, weight = inv_base, value = 0.0;
     uint64_t prefix = seed; /* a hash of the digits so far */
-    for (; weight * base > finest_cell; weight *= inv_base) {
-        unsigned digit = (unsigned)(a % base);
-        a /= base;
+    for (int k = 0; k < depth; k++, weight *= inv_base) {
         uint64_t h = mc_sampler_mix(prefix);
-        unsigned mul = 1 + (unsigned)((uint32_t)h % (base - 1)), add = (unsigned)((h >> 32) % base);
-        unsigned permuted = (mul * digit + add) % base;
+        unsigned digit, permuted;
+        if (base == 2) {
+            digit = a & 1;
+            a >>= 1;
+            permuted = digit ^ (unsigned)(h & 1);
+        } else {
+            digit = a % base;
+            a /= base;
+            unsigned mul = 1 + (unsigned)(((h & 0xffffffffu) * (base - 1)) >> 32);
+            unsigned add = (unsigned)(((h >> 32) * base) >> 32);
+            permuted = (mul * digit + add) % base;
+        }
         value += permuted * weight;
-        prefix = mc_sampler_mix(prefix ^ (digit + 1));
+        prefix = h ^ (digit + 1);
     }
-    double u = value + mc_sampler_hash_double(prefix) * weight * base;
+    double u = value + mc_sampler_hash_double(mc_sampler_mix(prefix)) * weight * base;
     return u < 1.0 ? u : 0x1.fffffffffffffp-1;
 }
 
@@ -72,10 +93,12 @@ static void halton_fill_stream(const mc_sampler *s, int k, const uint64_t *index
                                double *out, size_t stride)
 {
     const mc_sampler_stream *st = &s->streams[k];
-    const uint64_t *seeds = (const uint64_t *)s->state + st->offset;
+    const halton_state *hs = s->state;
+    const uint64_t *seeds = hs->seeds + st->offset;
     for (size_t i = 0; i < count; i++)
         for (int j = 0; j < st->dim; j++)
-            out[i * stride + (size_t)j] = owen_radical_inverse(index[i], primes[j], seeds[j]);
+            out[i * stride + (size_t)j] =
+                owen_radical_inverse((uint32_t)index[i], primes[j], hs->depth[j], seeds[j]);
 }
 
 static void halton_destroy(mc_sampler *s) { free(s->state); }

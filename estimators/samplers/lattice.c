@@ -35,30 +35,40 @@ static const uint32_t generator[MC_SAMPLER_MAX_DIM] = {
     413283, 70841,  47719,  300129, 113029, 123925, 410745, 211325, 17489,
 };
 
+/* The shift Delta = (whole + frac) / 2^32 with frac a multiple of 2^-21, so
+ * that frac(c / 2^32 + Delta) = ((c + whole) mod 2^32 + frac) / 2^32 exactly,
+ * below 1, and without a branch. */
+typedef struct lattice_shift {
+    uint32_t whole;
+    double frac;
+} lattice_shift;
+
 static mc_status lattice_init(mc_sampler *s, mc_error *err)
 {
-    s->state = calloc((size_t)s->layout.d, sizeof(double));
+    s->state = calloc((size_t)s->layout.d, sizeof(lattice_shift));
     return s->state ? MC_OK : mc_error_set(err, MC_EIO, "out of memory");
 }
 
 static void lattice_randomize(mc_sampler *s, mc_rng *rng)
 {
-    double *shift = s->state;
-    for (int j = 0; j < s->layout.d; j++)
-        shift[j] = mc_rng_double(rng);
+    lattice_shift *shift = s->state;
+    for (int j = 0; j < s->layout.d; j++) {
+        uint64_t bits = mc_rng_next(rng);
+        shift[j].whole = (uint32_t)(bits >> 32);
+        shift[j].frac = (double)((bits >> 11) & ((UINT64_C(1) << 21) - 1)) * 0x1.0p-21;
+    }
 }
 
 static void lattice_fill_stream(const mc_sampler *s, int k, const uint64_t *index, size_t count,
                                 double *out, size_t stride)
 {
     const mc_sampler_stream *st = &s->streams[k];
-    const double *shift = (const double *)s->state + st->offset;
+    const lattice_shift *shift = (const lattice_shift *)s->state + st->offset;
     for (size_t i = 0; i < count; i++) {
         uint32_t r = mc_reverse_bits32((uint32_t)index[i]);
         for (int j = 0; j < st->dim; j++) {
-            double u = (double)(uint32_t)(r * generator[j]) * 0x1.0p-32 + shift[j];
-            u = u >= 1.0 ? u - 1.0 : u;
-            out[i * stride + (size_t)j] = u < 1.0 ? u : 0x1.fffffffffffffp-1;
+            uint32_t c = r * generator[j] + shift[j].whole; /* mod 2^32 */
+            out[i * stride + (size_t)j] = ((double)c + shift[j].frac) * 0x1.0p-32;
         }
     }
 }

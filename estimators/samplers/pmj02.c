@@ -40,7 +40,7 @@ typedef struct pmj02_coord {
 } pmj02_coord;
 
 typedef struct pmj02_state {
-    uint32_t directions[2][32];
+    uint32_t table[2][4][256]; /* the generator's columns per byte of the index */
     int depth;         /* m */
     size_t words;      /* allocated words of each flips array */
     pmj02_coord coords[];
@@ -51,8 +51,13 @@ static mc_status pmj02_init(mc_sampler *s, mc_error *err)
     pmj02_state *st = calloc(1, sizeof *st + (size_t)s->layout.d * sizeof(pmj02_coord));
     if (!st)
         return mc_error_set(err, MC_EIO, "out of memory");
-    mc_sobol_directions(0, st->directions[0]);
-    mc_sobol_directions(1, st->directions[1]);
+    for (int j = 0; j < 2; j++) {
+        uint32_t v[32];
+        mc_sobol_directions(j, v);
+        for (int b = 0; b < 4; b++)
+            for (unsigned x = 1; x < 256; x++)
+                st->table[j][b][x] = st->table[j][b][x & (x - 1)] ^ v[8 * b + __builtin_ctz(x)];
+    }
     s->state = st;
     return MC_OK;
 }
@@ -78,13 +83,11 @@ static void pmj02_randomize(mc_sampler *s, mc_rng *rng)
         st->words = words;
 }
 
-static double scrambled(const pmj02_state *st, const pmj02_coord *co, const uint32_t *v,
-                        uint64_t index)
+static double scrambled(const pmj02_state *st, const pmj02_coord *co, int j, uint64_t index)
 {
-    uint32_t y = 0;
-    for (uint32_t a = (uint32_t)index, k = 0; a; a >>= 1, k++)
-        if (a & 1)
-            y ^= v[k];
+    uint32_t a = (uint32_t)index;
+    uint32_t y = st->table[j][0][a & 255] ^ st->table[j][1][(a >> 8) & 255] ^
+                 st->table[j][2][(a >> 16) & 255] ^ st->table[j][3][a >> 24];
     uint32_t digits = 0;
     for (int r = 0; r < st->depth; r++) {
         uint32_t node = (UINT32_C(1) << r) | (r ? y >> (32 - r) : 0);
@@ -105,7 +108,7 @@ static void pmj02_fill_stream(const mc_sampler *s, int k, const uint64_t *index,
     for (size_t i = 0; i < count; i++)
         for (int j = 0; j < sm->dim; j++)
             out[i * stride + (size_t)j] =
-                scrambled(st, &st->coords[sm->offset + j], st->directions[j], index[i]);
+                scrambled(st, &st->coords[sm->offset + j], j, index[i]);
 }
 
 static void pmj02_destroy(mc_sampler *s)

@@ -109,7 +109,7 @@ typedef struct sobol_coord {
 } sobol_coord;
 
 typedef struct sobol_state {
-    int index_bytes;
+    int index_bytes; /* bytes of the largest index, at least 2 */
     sobol_coord coords[];
 } sobol_state;
 
@@ -143,7 +143,7 @@ static void sobol_randomize(mc_sampler *s, mc_rng *rng)
     sobol_state *st = s->state;
     scramble kind = *(const scramble *)s->cfg->params;
     int bits = s->n <= 1 ? 1 : 64 - __builtin_clzll(s->n - 1);
-    st->index_bytes = (bits + 7) / 8;
+    st->index_bytes = bits <= 16 ? 2 : 4;
     for (int k = 0; k < s->n_streams; k++)
         for (int j = 0; j < s->streams[k].dim; j++) {
             sobol_coord *c = &st->coords[s->streams[k].offset + j];
@@ -193,12 +193,20 @@ static inline uint32_t owen_hash(uint32_t x, uint32_t seed)
     return x;
 }
 
-static inline uint32_t sobol_bits(const sobol_coord *c, uint32_t i, int bytes)
+/* One coordinate of count points, column by column; inlined with constant
+ * owen and bytes, so each combination is its own loop. */
+static inline void sobol_column(const sobol_coord *c, const uint64_t *index, size_t count,
+                                double *out, size_t stride, bool owen, int bytes)
 {
-    uint32_t v = c->table[0][i & 255];
-    for (int b = 1; b < bytes; b++)
-        v ^= c->table[b][(i >> (8 * b)) & 255];
-    return v;
+    for (size_t i = 0; i < count; i++) {
+        uint32_t a = (uint32_t)index[i];
+        uint32_t v = c->table[0][a & 255] ^ c->table[1][(a >> 8) & 255];
+        if (bytes > 2)
+            v ^= c->table[2][(a >> 16) & 255] ^ c->table[3][a >> 24];
+        if (owen)
+            v = mc_reverse_bits32(owen_hash(v, c->seed));
+        out[i * stride] = (double)v * 0x1.0p-32;
+    }
 }
 
 static void sobol_fill_stream(const mc_sampler *s, int k, const uint64_t *index, size_t count,
@@ -206,16 +214,17 @@ static void sobol_fill_stream(const mc_sampler *s, int k, const uint64_t *index,
 {
     const sobol_state *st = s->state;
     const sobol_coord *coords = &st->coords[s->streams[k].offset];
-    int dim = s->streams[k].dim, bytes = st->index_bytes;
     bool owen = *(const scramble *)s->cfg->params == SCRAMBLE_OWEN;
-    for (size_t i = 0; i < count; i++) {
-        uint32_t a = (uint32_t)index[i];
-        for (int j = 0; j < dim; j++) {
-            uint32_t v = sobol_bits(&coords[j], a, bytes);
-            if (owen)
-                v = mc_reverse_bits32(owen_hash(v, coords[j].seed));
-            out[i * stride + (size_t)j] = (double)v * 0x1.0p-32;
-        }
+    bool wide = st->index_bytes > 2;
+    for (int j = 0; j < s->streams[k].dim; j++) {
+        if (owen && !wide)
+            sobol_column(&coords[j], index, count, out + j, stride, true, 2);
+        else if (owen)
+            sobol_column(&coords[j], index, count, out + j, stride, true, 4);
+        else if (!wide)
+            sobol_column(&coords[j], index, count, out + j, stride, false, 2);
+        else
+            sobol_column(&coords[j], index, count, out + j, stride, false, 4);
     }
 }
 
