@@ -61,5 +61,17 @@ if [ "$(id -u)" = 0 ]; then
 else
   expect 3 "not writable" -i poly -n 16 -o "$tmp/ro"
 fi
+
+# points: columns u0..u{D-1}, one row per point, the same bytes for the same
+# seed, a picture, and the net check of each 2-D group.
+"$mcvar" points sobol -n 256 -d 5 -s 3 --csv "$tmp/p1.csv" --image "$tmp/p.png" >"$tmp/p.out"
+"$mcvar" points sobol -n 256 -d 5 -s 3 --csv "$tmp/p2.csv" >/dev/null
+if [ "$(head -1 "$tmp/p1.csv")" = u0,u1,u2,u3,u4 ] && [ "$(wc -l <"$tmp/p1.csv")" = 257 ] &&
+  cmp -s "$tmp/p1.csv" "$tmp/p2.csv" && [ -s "$tmp/p.png" ] &&
+  [ "$(grep -c 'holds exactly one point' "$tmp/p.out")" = 2 ]; then
+  ok "points sobol -n 256 -d 5: CSV u0..u4, 256 rows, repeatable, PNG, two (0,8,2)-nets"
+else
+  bad "points sobol -n 256 -d 5: $(cat "$tmp/p.out")"
+fi
 echo "$passed passed, $failed failed"
 [ "$failed" = 0 ]

@@ -77,12 +77,19 @@ mc_status mc_sampler_config_parse(const mc_spec *spec, const char *name, bool ke
         mc_strbuf_free(&names);
         return s;
     }
-    if (!keys_checked)
-        for (size_t i = 0; i < spec->count; i++)
-            if (!mc_sampler_is_key(type, spec->params[i].key))
-                return mc_error_set(err, MC_EUSAGE, "%s:%zu: sampler '%s' has no key '%s'",
-                                    spec->text, spec->params[i].column, type->name,
-                                    spec->params[i].key);
+    for (size_t i = 0; i < spec->count && !keys_checked; i++)
+        if (!mc_sampler_is_key(type, spec->params[i].key)) {
+            mc_strbuf keys = {0};
+            mc_strbuf_printf(&keys, "padding");
+            for (const mc_param *p = type->params; p->key; p++)
+                mc_strbuf_printf(&keys, ", %s", p->key);
+            mc_status s = mc_error_set(err, MC_EUSAGE,
+                                       "spec '%s':%zu: unknown key '%s' for sampler '%s' (keys: %s)",
+                                       spec->text, spec->params[i].column, spec->params[i].key,
+                                       type->name, keys.data);
+            mc_strbuf_free(&keys);
+            return s;
+        }
     const char *padding;
     mc_status s = mc_spec_word(spec, "padding", "groups", padding_names, &padding, err);
     if (s)
