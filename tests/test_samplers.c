@@ -458,6 +458,20 @@ static void test_bad_specs(void)
     mc_sampler_config *cfg;
     mc_error err;
     mc_sampler *s = NULL;
+    mc_sampler_config_from_text("sobol:padding=global", &cfg, &err);
+    check(!strcmp(cfg->canonical, "sobol:scramble=owen,padding=global") &&
+              !strcmp(cfg->keys, "sampler=sobol,scramble=owen,padding=global"),
+          "canonical spec %s, as estimator keys %s", cfg->canonical, cfg->keys);
+    mc_sampler_config_free(cfg);
+    /* Sampler keys beside an estimator's own, the estimator checking its keys. */
+    mc_spec spec;
+    mc_spec_parse("uniform:sampler=lattice,padding=global,technique=cosine", &spec, &err);
+    mc_sampler_config_parse(&spec, "lattice", true, &cfg, &err);
+    check(cfg && !strcmp(cfg->keys, "sampler=lattice,padding=global") &&
+              mc_sampler_is_key(cfg->type, "padding") && !mc_sampler_is_key(cfg->type, "technique"),
+          "sampler keys read from an estimator spec: %s", cfg ? cfg->keys : "(none)");
+    mc_sampler_config_free(cfg);
+    mc_spec_free(&spec);
     mc_sampler_config_from_text("pmj02:padding=global", &cfg, &err);
     check(mc_sampler_create(cfg, &layout, &s, &err) == MC_EUSAGE && !s,
           "pmj02:padding=global in 4 dimensions is a usage error: %s", err.msg);

@@ -54,9 +54,7 @@ static mc_status pmj02_init(mc_sampler *s, mc_error *err)
     for (int j = 0; j < 2; j++) {
         uint32_t v[32];
         mc_sobol_directions(j, v);
-        for (int b = 0; b < 4; b++)
-            for (unsigned x = 1; x < 256; x++)
-                st->table[j][b][x] = st->table[j][b][x & (x - 1)] ^ v[8 * b + __builtin_ctz(x)];
+        mc_sobol_tables(v, st->table[j]);
     }
     s->state = st;
     return MC_OK;

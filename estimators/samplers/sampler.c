@@ -108,6 +108,9 @@ mc_status mc_sampler_config_parse(const mc_spec *spec, const char *name, bool ke
     }
     mc_strbuf_printf(&canonical, "padding=%s", padding_names[cfg->padding]);
     cfg->canonical = mc_strbuf_take(&canonical);
+    mc_strbuf keys = {0};
+    mc_strbuf_printf(&keys, "sampler=%s,%s", type->name, cfg->canonical + strlen(type->name) + 1);
+    cfg->keys = mc_strbuf_take(&keys);
     *out = cfg;
     return MC_OK;
 }
@@ -129,6 +132,7 @@ void mc_sampler_config_free(mc_sampler_config *cfg)
         return;
     free(cfg->params);
     free(cfg->canonical);
+    free(cfg->keys);
     free(cfg);
 }
 

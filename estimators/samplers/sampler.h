@@ -137,14 +137,18 @@ typedef struct mc_sampler_config {
     mc_padding padding;
     void *params;    /* the type's, or NULL */
     char *canonical; /* e.g. "sobol:scramble=owen,padding=groups" */
+    char *keys;      /* the same as estimator keys: "sampler=sobol,scramble=owen,padding=groups" */
 } mc_sampler_config;
 
 /* The keys every sampler reads (padding). */
 extern const mc_param mc_sampler_common_params[];
 
-/* Read spec->name (a sampler) and its keys. `keys_checked` false rejects any
- * key that is neither common nor the type's; true leaves the key check to the
- * caller (an estimator spec that carries sampler keys beside its own).
+/* Read the sampler `name` and its keys from spec. `keys_checked` false rejects
+ * any key that is neither common nor the type's (a sampler's own spec, name
+ * spec->name); true leaves the key check to the caller: an estimator spec such
+ * as `uniform:sampler=sobol,scramble=owen` that carries the sampler's keys
+ * beside its own (the `sampler` key is the estimator's; mc_sampler_is_key
+ * tells the rest apart).
  * Caller frees *out with mc_sampler_config_free (also NULL). */
 mc_status mc_sampler_config_parse(const mc_spec *spec, const char *name, bool keys_checked,
                                   mc_sampler_config **out, mc_error *err);
@@ -215,5 +219,9 @@ bool mc_sampler_is_02_net(const double *points, uint64_t n, size_t stride, int *
  * MC_SAMPLER_MAX_DIM), scaled by 2^32: column k of the generator matrix,
  * the first digit in the top bit (sobol.c). */
 void mc_sobol_directions(int dim, uint32_t v[32]);
+/* The product of a generator matrix (its 32 columns) with an index, by bytes:
+ * table[b][x] is the xor of the columns 8b + k for the set bits k of x, so
+ * the product is the xor of table[b][byte b of the index] (sobol.c). */
+void mc_sobol_tables(const uint32_t columns[32], uint32_t table[4][256]);
 
 #endif

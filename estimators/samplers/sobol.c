@@ -101,6 +101,15 @@ void mc_sobol_directions(int dim, uint32_t v[32])
     }
 }
 
+void mc_sobol_tables(const uint32_t columns[32], uint32_t table[4][256])
+{
+    for (int b = 0; b < 4; b++) {
+        table[b][0] = 0;
+        for (unsigned x = 1; x < 256; x++)
+            table[b][x] = table[b][x & (x - 1)] ^ columns[8 * b + __builtin_ctz(x)];
+    }
+}
+
 /* One coordinate (a dimension of one stream): the generator's columns in
  * tables of 256 per byte of the index, and the scramble's seed. */
 typedef struct sobol_coord {
@@ -172,11 +181,7 @@ static void sobol_randomize(mc_sampler *s, mc_rng *rng)
                     w[col] = mc_reverse_bits32(w[col]);
                 c->seed = (uint32_t)(mc_rng_next(rng) >> 32);
             }
-            for (int b = 0; b < 4; b++) {
-                c->table[b][0] = 0;
-                for (unsigned x = 1; x < 256; x++)
-                    c->table[b][x] = c->table[b][x & (x - 1)] ^ w[8 * b + __builtin_ctz(x)];
-            }
+            mc_sobol_tables(w, c->table);
             for (unsigned x = 0; x < 256; x++)
                 c->table[0][x] ^= shift;
         }
