@@ -33,7 +33,7 @@
  *    for by a tolerance of 0.3) and -3/2 across the disk's edge (tolerance
  *    0.25); independent and lhs -1 (tolerance 0.15; Stein 1987); halton and
  *    lattice at most -2 + 0.3 on the smooth one (the squared Koksma-Hlawka
- *    rate), and halton -3/2 +- 0.25 on the disk.
+ *    rate); their slopes on the disk are printed, no theory stated.
  *    The slopes are tolerances on a measured quantity, not tests at a level.
  *
  * Level. The statistical tests (uniformity, correlation, bias) share a
@@ -372,7 +372,7 @@ typedef struct expected_slope {
 static const expected_slope slopes[] = {
     {"independent", -1.0, 0.15, -1.0, 0.15},
     {"lhs", -1.0, 0.15, -1.0, 0.15},
-    {"halton", -2.0, -0.3, -1.5, 0.25},
+    {"halton", -2.0, -0.3, 0, 0},
     {"sobol", -3.0, 0.3, -1.5, 0.25},
     {"pmj02", -3.0, 0.3, -1.5, 0.25},
     {"lattice", -2.0, 0.3, 0, 0},

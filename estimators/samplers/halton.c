@@ -25,7 +25,8 @@
  * is o(1/n) for square-integrable f and, for smooth f, at most the square of
  * the Koksma-Hlawka bound, O(n^-2 (log n)^(2s)), since the star discrepancy is
  * O((log n)^s / n) for any n. Checked here: slope at most -2 + 0.3 on a smooth
- * 2-D integrand, -1.5 + 0.25 across the disk's edge (sampler tests). */
+ * 2-D integrand. Across a discontinuity no rate is stated (the points are no
+ * net); the sampler tests print the measured one. */
 #include "estimators/samplers/sampler.h"
 
 #include <stdlib.h>
