@@ -15,7 +15,8 @@
  *    power of two and not.
  *  - Uniformity: each coordinate of a fixed point, across R = 4096
  *    randomizations, is uniform on [0,1): Pearson's chi-square on 32 bins,
- *    31 degrees of freedom.
+ *    31 degrees of freedom. Power: it rejects the unscrambled point 0 and a
+ *    coordinate squeezed into [0, 0.9).
  *  - Replicates uncorrelated: the correlation r of consecutive replicates'
  *    estimates over M = 2048 replicates; under independence sqrt(M) r is
  *    approximately standard normal (two-sided test).
@@ -296,6 +297,36 @@ static void test_uniformity(void)
         }
 }
 
+/* Power: the same chi-square rejects the unscrambled Sobol' point 0 (always 0
+ * under padding=global; groups would permute the index)
+ * and a coordinate squeezed into [0, 0.9). */
+static void test_uniformity_power(void)
+{
+    mc_sampler_layout layout;
+    mc_sampler_layout_pairs(2, &layout);
+    mc_sampler_config *cfg;
+    mc_sampler *s = make("sobol:scramble=none,padding=global", &layout, &cfg);
+    double counts[2][UNIFORM_BINS] = {{0}}, u[2];
+    for (uint64_t r = 0; r < UNIFORM_R; r++) {
+        mc_rng rng;
+        mc_rng_for_replicate(&rng, seed, "power", r, MC_STREAM_SAMPLES);
+        mc_sampler_randomize(s, &rng, 64);
+        mc_sampler_fill(s, 0, 1, u);
+        counts[0][(int)(u[0] * UNIFORM_BINS)] += 1.0;
+        counts[1][(int)(0.9 * mc_rng_double(&rng) * UNIFORM_BINS)] += 1.0;
+    }
+    for (int t = 0; t < 2; t++) {
+        double e = (double)UNIFORM_R / UNIFORM_BINS, x2 = 0;
+        for (int b = 0; b < UNIFORM_BINS; b++)
+            x2 += (counts[t][b] - e) * (counts[t][b] - e) / e;
+        double p = mc_chi2_upper(x2, UNIFORM_BINS - 1);
+        check(p < level, "the uniformity test rejects %s: p = %.3g", t ? "U[0, 0.9)" :
+              "sobol:scramble=none point 0", p);
+    }
+    mc_sampler_free(s);
+    mc_sampler_config_free(cfg);
+}
+
 /* The test integrands on [0,1)^2. */
 static double genz_gaussian(const double *u)
 {
@@ -499,6 +530,7 @@ int main(void)
     level = mc_sidak(alpha, n_stat_tests);
     printf("     %d statistical tests, per-test level %.3g (Sidak, alpha %.2g)\n", n_stat_tests,
            level, alpha);
+    test_uniformity_power();
     test_uniformity();
     test_correlation();
     test_rates();
