@@ -9,6 +9,8 @@ test('cli', find_program('test_cli.sh'), args: [mcvar_exe, csv_untimed,
   meson.project_source_root() / 'README.md', meson.project_source_root() / 'docs/mcvar.1'], timeout: 300)
 test('resume', find_program('test_resume.sh'), args: [mcvar_exe, csv_untimed], timeout: 600)
 subdir('fuzz')
+test('samplers', executable('test_samplers', 'test_samplers.c', dependencies: mcvar_dep),
+  timeout: 300)
 test('analysis', executable('test_analysis', 'test_analysis.c', dependencies: mcvar_dep))
 test('warps-chi2', executable('test_warps_chi2', 'test_warps_chi2.c', dependencies: mcvar_dep),
   timeout: 600)

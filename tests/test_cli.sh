@@ -75,6 +75,7 @@ declare -A accepted=(
   [sweep]="-i -e -n -m -s -t -o --quick --resume"
   [list]=""
   [warp]="-n -s --samples --image"
+  [points]="-n -d -s --padding --groups --csv --image"
   [render]="-e --spp -m -s -t -o --reference"
   [reference]="--spp -m -e -s -t -o"
   [info]="--spp"
@@ -174,5 +175,16 @@ rc=$?
 [ "$rc" = 0 ] && [ -s "$tmp/made/for/ref.exr" ] && ok "reference -o makes its folder: $(tail -1 "$tmp/out")" ||
   bad "reference -o into a missing folder: exit $rc: $(cat "$tmp/err")"
 
+# points: columns u0..u{D-1}, one row per point, the same bytes for the same
+# seed, a picture, and the net check of each 2-D group.
+"$mcvar" points sobol -n 256 -d 5 -s 3 --csv "$tmp/p1.csv" --image "$tmp/p.png" >"$tmp/p.out"
+"$mcvar" points sobol -n 256 -d 5 -s 3 --csv "$tmp/p2.csv" >/dev/null
+if [ "$(head -1 "$tmp/p1.csv")" = u0,u1,u2,u3,u4 ] && [ "$(wc -l <"$tmp/p1.csv")" = 257 ] &&
+  cmp -s "$tmp/p1.csv" "$tmp/p2.csv" && [ -s "$tmp/p.png" ] &&
+  [ "$(grep -c 'holds exactly one point' "$tmp/p.out")" = 2 ]; then
+  ok "points sobol -n 256 -d 5: CSV u0..u4, 256 rows, repeatable, PNG, two (0,8,2)-nets"
+else
+  bad "points sobol -n 256 -d 5: $(cat "$tmp/p.out")"
+fi
 echo "$passed passed, $failed failed"
 [ "$failed" = 0 ]

@@ -21,7 +21,7 @@
 /* MC_HAVE_MPI: defined by a build with MPI; absent, mcvar runs in one process. */
 
 static const mc_cli_command *const commands[] = {
-    &mc_cli_sweep, &mc_cli_list,  &mc_cli_warp,  &mc_cli_render,
+    &mc_cli_sweep, &mc_cli_list,  &mc_cli_warp,  &mc_cli_points, &mc_cli_render,
     &mc_cli_reference, &mc_cli_info, &mc_cli_check, &mc_cli_bounds,
 };
 enum { N_COMMANDS = sizeof commands / sizeof *commands };

@@ -7,3 +7,4 @@ benchmark('shadow-rays', executable('bench_shadow_rays', 'bench_shadow_rays.c',
 benchmark('effect-cost', find_program('effect_cost.sh'), args: [mcvar_exe], timeout: 300)
 benchmark('geometry-load', executable('bench_geometry', 'bench_geometry.c', dependencies: mcvar_dep),
   args: [meson.project_source_root()], timeout: 300)
+benchmark('samplers', executable('bench_samplers', 'bench_samplers.c', dependencies: mcvar_dep))
