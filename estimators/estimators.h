@@ -12,6 +12,8 @@ extern const mc_estimator_type mc_estimator_stratified; /* stratified.c */
 extern const mc_estimator_type mc_estimator_splitting;  /* splitting.c */
 extern const mc_estimator_type mc_estimator_roulette;   /* roulette.c */
 extern const mc_estimator_type mc_estimator_mis;        /* mis.c */
+extern const mc_estimator_type mc_estimator_vegas;      /* vegas.c */
+extern const mc_estimator_type mc_estimator_miser;      /* miser.c */
 
 /* The estimators of a sweep with no -e, each with its default parameters. */
 extern const char *const mc_estimators_default[];

@@ -9,4 +9,7 @@ lib_sources += files(
   'splitting.c',
   'roulette.c',
   'mis.c',
+  'vegas_map.c',
+  'vegas.c',
+  'miser.c',
 )

@@ -93,6 +93,19 @@ int mc_resolve_technique(const mc_integrand *ig, const char *name, char *why, si
     return t;
 }
 
+bool mc_unit_cube_only(const mc_integrand *ig, char *why, size_t why_size)
+{
+    if (ig->outer)
+        snprintf(why, why_size, "has an outer stage: the cube it would warp is not one space");
+    else if (strcmp(ig->domain, "unit-cube"))
+        snprintf(why, why_size, "inner domain is %s, not the unit cube", ig->domain);
+    else if (!ig->techniques[0].identity || ig->dim_x > MC_MAX_DIM_U)
+        snprintf(why, why_size, "its points are not the primary numbers");
+    else
+        return true;
+    return false;
+}
+
 double mc_estimate_independent(const mc_integrand *ig, int t, size_t n, mc_run *run)
 {
     size_t dims = (size_t)mc_one_sample_dims(ig, t);

@@ -26,7 +26,11 @@ static inline int mc_one_sample_dims(const mc_integrand *ig, int t)
  * preferred technique. Returns the index, or -1 with a message in why. */
 int mc_resolve_technique(const mc_integrand *ig, const char *name, char *why, size_t why_size);
 
-
+/* For the estimators that warp the primary numbers themselves (vegas, miser):
+ * true when ig is f on the unit cube with no outer stage and technique 0 the
+ * identity, so that a point of the cube is a point x; otherwise false and the
+ * reason in why. */
+bool mc_unit_cube_only(const mc_integrand *ig, char *why, size_t why_size);
 
 /* (1/n) sum of n independent one-sample estimates with technique t. */
 double mc_estimate_independent(const mc_integrand *ig, int t, size_t n, mc_run *run);

@@ -9,9 +9,12 @@ const mc_estimator_type *const mc_estimator_types[] = {
     &mc_estimator_splitting,
     &mc_estimator_roulette,
     &mc_estimator_mis,
+    &mc_estimator_vegas,
+    &mc_estimator_miser,
     NULL,
 };
 
 const char *const mc_estimators_default[] = {
-    "uniform", "importance", "stratified", "splitting", "roulette", "mis", NULL,
+    "uniform", "importance", "stratified", "splitting", "roulette", "mis", "vegas",
+    "miser", NULL,
 };

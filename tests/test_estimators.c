@@ -23,7 +23,23 @@
  * 6. Determinism: every column but the timing ones is identical with 1 and 2
  *    threads.
  * 7. MIS weights: they sum to 1; a zero pdf gets weight 0 with no 0/0; an
- *    infinite (delta) pdf takes all the weight under the power heuristic. */
+ *    infinite (delta) pdf takes all the weight under the power heuristic.
+ * 8. The adaptive estimators (vegas, miser), where 1 and 6 barely reach them
+ *    (at n = 1000 miser never cuts a box, vegas trains on 31 points a round):
+ *    unbiased at n = 4096 on every unit-cube integrand of the suite (miser with
+ *    split=64, so its boxes are cut 4 to 6 levels deep), M = 256, two-sided
+ *    t-test at 1e-3 with a Sidak correction; every evaluation, training
+ *    included, is counted: counters.evals == n exactly for every train share
+ *    and n; the same mean and variance with 1 and 2 threads at n = 8192.
+ * 9. vegas reduces variance at least 10x against uniform on
+ *    genz-product-peak:d=6 at n = 2^16: the upper end of the 99.9% chi-square
+ *    interval of its variance (M = 64) is below the exact uniform variance / 10.
+ * 10. The VEGAS map after five rounds of refinement on genz-product-peak:d=2:
+ *    its density integrates to 1 (exactly: it is constant on each cell of the
+ *    increments' grid, so the sum of width x pdf at the cell centres is the
+ *    integral), pdf(x) = 1/J at sampled points, and a 16 x 16 histogram of
+ *    200000 mapped uniform points matches the cell probabilities from the
+ *    inverse map: chi-square with 255 degrees of freedom, p > 1e-3. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,6 +48,7 @@
 #include "core/stats.h"
 #include "estimators/estimators.h"
 #include "estimators/mis.h"
+#include "estimators/vegas_map.h"
 #include "tests/check.h"
 
 static mc_integrand *make_integrand(const char *spec)
@@ -376,8 +393,207 @@ static void test_grid(void)
     check(ok, "stratified grids: 32 -> 8x4, 4096 -> 64x64, 97 (prime) -> 97x1x1");
 }
 
+static bool adaptive_applies(const mc_integrand *ig)
+{
+    return !ig->outer && !strcmp(ig->domain, "unit-cube");
+}
+
+static void test_adaptive_unbiased(void)
+{
+    const char *const specs[] = {"vegas", "miser:split=64", "vegas:train=0.5,iterations=3"};
+    const size_t n_specs = sizeof specs / sizeof specs[0];
+    const uint64_t n = 4096, m = 256;
+    size_t cells = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        double level = pass ? mc_sidak(1e-3, (double)cells) : 0;
+        for (const char *const *is = mc_suite_default; *is; is++) {
+            mc_integrand *ig = make_integrand(*is);
+            if (!ig || !adaptive_applies(ig)) {
+                mc_integrand_free(ig);
+                continue;
+            }
+            for (size_t e = 0; e < n_specs; e++) {
+                if (!pass) {
+                    cells++;
+                    continue;
+                }
+                mc_estimator *est = make_estimator(specs[e]);
+                mc_plan *plan = est ? bind(est, ig) : NULL;
+                mc_row row;
+                if (plan && run(ig, est, plan, n, m, 2, &row)) {
+                    double p = mc_student_t_two_sided(row.bias_t, (double)(m - 1));
+                    check(p > level && row.nonfinite == 0,
+                          "unbiased: %s %s n=%llu: mean %.10g ref %.10g t=%.3f p=%.3g (level %.2g)",
+                          row.integrand, row.estimator, (unsigned long long)n, row.mean,
+                          row.reference, row.bias_t, p, level);
+                    mc_row_free(&row);
+                } else {
+                    check(false, "%s applies to %s", specs[e], *is);
+                }
+                mc_estimator_free_plan(plan);
+                mc_estimator_free(est);
+            }
+            mc_integrand_free(ig);
+        }
+    }
+}
+
+static void test_adaptive_counted(void)
+{
+    const char *const specs[] = {"vegas:train=0",   "vegas:train=0.1", "vegas",
+                                 "vegas:train=0.9,iterations=1000", "miser:split=64",
+                                 "miser:explore=0.5,split=64", "miser"};
+    const size_t ns[] = {1, 2, 3, 16, 1000, 4099, 65537};
+    mc_integrand *ig = make_integrand("genz-gaussian:d=3");
+    bool all = ig != NULL;
+    for (size_t e = 0; ig && e < sizeof specs / sizeof specs[0]; e++) {
+        mc_estimator *est = make_estimator(specs[e]);
+        mc_plan *plan = est ? bind(est, ig) : NULL;
+        for (size_t k = 0; plan && k < sizeof ns / sizeof ns[0]; k++) {
+            mc_run r = {0};
+            r.scratch = mc_scratch_alloc(ig);
+            mc_rng_seed(&r.rng, 77 + k);
+            mc_rng_seed(&r.rng_aux, 78 + k);
+            double y = est->type->estimate(plan, ig, ns[k], &r);
+            if (r.counters.evals != ns[k] || !isfinite(y)) {
+                check(false, "%s at n=%zu: %llu evaluations, estimate %g", plan->canonical,
+                      ns[k], (unsigned long long)r.counters.evals, y);
+                all = false;
+            }
+            mc_scratch_free(r.scratch);
+        }
+        all = all && plan;
+        mc_estimator_free_plan(plan);
+        mc_estimator_free(est);
+    }
+    check(all, "vegas and miser: exactly n evaluations (training and exploring included) for "
+               "every train/explore share and n from 1 to 65537");
+    mc_integrand_free(ig);
+}
+
+static void test_adaptive_determinism(void)
+{
+    const char *const specs[] = {"vegas", "miser:split=64"};
+    mc_integrand *ig = make_integrand("genz-gaussian:d=4");
+    for (size_t e = 0; ig && e < 2; e++) {
+        mc_estimator *est = make_estimator(specs[e]);
+        mc_plan *plan = est ? bind(est, ig) : NULL;
+        mc_row r1, r2;
+        if (plan && run(ig, est, plan, 8192, 17, 1, &r1)) {
+            if (run(ig, est, plan, 8192, 17, 2, &r2)) {
+                check(rows_equal_but_timing(&r1, &r2),
+                      "%s: 1 and 2 threads give the same mean (%.17g, %.17g) and variance",
+                      r1.estimator, r1.mean, r2.mean);
+                mc_row_free(&r2);
+            }
+            mc_row_free(&r1);
+        }
+        mc_estimator_free_plan(plan);
+        mc_estimator_free(est);
+    }
+    mc_integrand_free(ig);
+}
+
+static void test_vegas_variance_reduction(void)
+{
+    mc_integrand *ig = make_integrand("genz-product-peak:d=6");
+    mc_estimator *est = make_estimator("vegas");
+    mc_plan *plan = ig && est ? bind(est, ig) : NULL;
+    const uint64_t n = 1 << 16, m = 64;
+    mc_row row;
+    if (plan && run(ig, est, plan, n, m, 2, &row)) {
+        double uniform = (ig->techniques[0].second_moment - ig->reference * ig->reference) /
+                         (double)n;
+        double lo, hi;
+        mc_variance_interval(row.variance, (double)m, 1e-3, &lo, &hi);
+        check(hi <= uniform / 10, "vegas on %s at n=%llu: variance <= %.4g (99.9%%), uniform "
+              "%.4g exactly: at least %.1fx lower", ig->canonical, (unsigned long long)n, hi,
+              uniform, uniform / hi);
+        mc_row_free(&row);
+    } else {
+        check(false, "vegas applies to genz-product-peak:d=6");
+    }
+    mc_estimator_free_plan(plan);
+    mc_estimator_free(est);
+    mc_integrand_free(ig);
+}
+
+static void test_vegas_map(void)
+{
+    enum { INC = 64, ROUNDS = 5, TRAIN = 20000, BINS = 16, DRAWS = 200000 };
+    mc_integrand *ig = make_integrand("genz-product-peak:d=2,u=[0.3,0.6]");
+    mc_vegas_map map;
+    if (!ig || !mc_vegas_map_init(&map, 2, INC)) {
+        check(false, "map and integrand build");
+        mc_integrand_free(ig);
+        return;
+    }
+    mc_rng rng;
+    mc_rng_seed(&rng, 2021);
+    mc_counters counters = {0};
+    for (int r = 0; r < ROUNDS; r++) {
+        for (int i = 0; i < TRAIN; i++) {
+            double y[2], x[2], f;
+            int inc[2];
+            mc_rng_fill(&rng, y, 2);
+            double jac = mc_vegas_map_sample(&map, y, x, inc);
+            ig->eval(ig, NULL, x, 1, &f, &counters);
+            mc_vegas_map_add(&map, inc, (f * jac) * (f * jac));
+        }
+        mc_vegas_map_refine(&map, 1.5);
+    }
+    /* The integral of p: width x pdf summed over the cells of the grid. */
+    const double *e0 = map.edges, *e1 = map.edges + INC + 1;
+    double total = 0.0, widest = 0.0, narrowest = 1.0;
+    for (int i = 0; i < INC; i++) {
+        widest = fmax(widest, e0[i + 1] - e0[i]);
+        narrowest = fmin(narrowest, e0[i + 1] - e0[i]);
+        for (int j = 0; j < INC; j++) {
+            double mid[2] = {0.5 * (e0[i] + e0[i + 1]), 0.5 * (e1[j] + e1[j + 1])};
+            total += (e0[i + 1] - e0[i]) * (e1[j + 1] - e1[j]) * mc_vegas_map_pdf(&map, mid);
+        }
+    }
+    check(fabs(total - 1.0) < 1e-12 && widest > 4 * narrowest,
+          "adapted map: integral of its density %.15f; increments from %.4g to %.4g wide", total,
+          narrowest, widest);
+
+    /* The histogram of mapped uniform points against the inverse map's cell
+     * probabilities; and pdf(x) = 1/J where the points land. */
+    static double count[BINS][BINS];
+    double worst = 0.0;
+    for (int i = 0; i < DRAWS; i++) {
+        double y[2], x[2];
+        mc_rng_fill(&rng, y, 2);
+        double jac = mc_vegas_map_sample(&map, y, x, NULL);
+        worst = fmax(worst, fabs(mc_vegas_map_pdf(&map, x) * jac - 1.0));
+        count[(int)(x[0] * BINS)][(int)(x[1] * BINS)] += 1.0;
+    }
+    double chi2 = 0.0;
+    for (int i = 0; i < BINS; i++)
+        for (int j = 0; j < BINS; j++) {
+            double lo[2] = {(double)i / BINS, (double)j / BINS};
+            double hi[2] = {(double)(i + 1) / BINS, (double)(j + 1) / BINS};
+            double ylo[2], yhi[2]; /* the inverse map is the distribution function */
+            mc_vegas_map_invert(&map, lo, ylo);
+            mc_vegas_map_invert(&map, hi, yhi);
+            double expected = DRAWS * (yhi[0] - ylo[0]) * (yhi[1] - ylo[1]);
+            chi2 += (count[i][j] - expected) * (count[i][j] - expected) / expected;
+        }
+    double p = mc_chi2_upper(chi2, BINS * BINS - 1);
+    check(p > 1e-3 && worst < 1e-12,
+          "map histogram: chi2 = %.1f on %d dof, p = %.3g; max |pdf J - 1| = %.2g", chi2,
+          BINS * BINS - 1, p, worst);
+    mc_vegas_map_free(&map);
+    mc_integrand_free(ig);
+}
+
 int main(void)
 {
+    test_vegas_map();
+    test_adaptive_counted();
+    test_adaptive_determinism();
+    test_vegas_variance_reduction();
+    test_adaptive_unbiased();
     test_grid();
     test_mis_weights();
     test_roulette_identity();
