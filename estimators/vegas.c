@@ -10,18 +10,22 @@
  *   I_hat = sum_h (V_h / n_h) sum_{s=1..n_h} J(y_hs) f(x(y_hs)),   V_h = 1/H,
  *
  * y_hs uniform in hypercube h. Of the n evaluations, floor(train n) adapt: they
- * run in `iterations` equal rounds, each refining the map from its samples'
- * (J f)^2 (damped by alpha) and setting the next round's n_h proportional to
+ * run in `iterations` equal rounds, each but the last refining the map from
+ * its samples' (J f)^2 (damped by alpha), each setting the next n_h proportional to
  * sigma_h^beta, sigma_h the standard deviation of J f in hypercube h in this
  * round (at least 2 samples each). The remaining evaluations then estimate with
- * the frozen map and allocation (at least 1 sample per hypercube). The training
+ * the frozen map on finer hypercubes, each getting at least 1 sample and the
+ * rest in proportion to the share of the training hypercube holding its
+ * centre (spread evenly over the final hypercubes it holds). The training
  * samples enter only the map and the allocation, never the estimate, so given
  * them the final estimate is an unbiased stratified estimate, and so it is
  * unbiased outright; Lepage's variance-weighted combination of the iterations
  * is not offered (its weights depend on the samples they weigh: biased).
  *
- * Sizes: k is the largest integer with 2 k^d no more than the smallest round
- * (and the final phase); the map has at most a quarter of a round's evaluations
+ * Sizes: k is the largest integer with 2 k^d no more than the evaluations of the
+ * smallest round (for training) or of the final phase (for the estimate), so
+ * half the final evaluations follow the allocation; the map has at most a
+ * quarter of a round's evaluations
  * as increments. With fewer than 2 training evaluations nothing is trained. All
  * the state is allocated once per estimate; every number comes from run->rng. */
 #include "estimators/estimator.h"
@@ -100,14 +104,21 @@ static mc_status vegas_bind(const mc_estimator *est, const mc_integrand *ig, mc_
     return MC_OK;
 }
 
+/* A stratification of the y cube: k^dim hypercubes. */
+typedef struct vegas_strata {
+    int per_axis; /* k */
+    size_t cubes; /* k^dim */
+} vegas_strata;
+
 /* One estimate's state: the map, the hypercubes and one batch of points. */
 typedef struct vegas_state {
-    int dim, per_axis; /* k: hypercubes per axis */
-    size_t cubes;      /* H = k^dim */
+    int dim;
+    vegas_strata train, final; /* the training rounds' strata and the finer final ones */
     mc_vegas_map map;
-    size_t *count;     /* n_h of the current phase */
-    mc_accum *stats;   /* J f per hypercube, this round */
-    double *share;     /* sigma_h^beta: the next phase's allocation */
+    size_t *count;     /* n_h of the current phase (final.cubes entries) */
+    mc_accum *stats;   /* J f per training hypercube, this round */
+    double *share;     /* sigma_h^beta per training hypercube: the next allocation */
+    double *share_final; /* the same per final hypercube: its training hypercube's */
     /* The batch: points in run->scratch->u, their increments, Jacobians,
      * weights J V_h / n_h, hypercubes and values. */
     int *inc;
@@ -121,6 +132,7 @@ static void state_free(vegas_state *st)
     free(st->count);
     free(st->stats);
     free(st->share);
+    free(st->share_final);
     free(st->inc);
     free(st->jac);
     free(st->weight);
@@ -128,25 +140,33 @@ static void state_free(vegas_state *st)
     free(st->cube);
 }
 
-static bool state_alloc(vegas_state *st, int dim, int per_axis, int increments)
+static vegas_strata strata(int per_axis, int dim)
+{
+    vegas_strata s = {per_axis, 1};
+    for (int a = 0; a < dim; a++)
+        s.cubes *= (size_t)per_axis;
+    return s;
+}
+
+static bool state_alloc(vegas_state *st, int dim, vegas_strata train, vegas_strata final,
+                        int increments)
 {
     memset(st, 0, sizeof *st);
     st->dim = dim;
-    st->per_axis = per_axis;
-    st->cubes = 1;
-    for (int a = 0; a < dim; a++)
-        st->cubes *= (size_t)per_axis;
+    st->train = train;
+    st->final = final;
     bool ok = mc_vegas_map_init(&st->map, dim, increments);
-    st->count = malloc(st->cubes * sizeof *st->count);
-    st->stats = malloc(st->cubes * sizeof *st->stats);
-    st->share = malloc(st->cubes * sizeof *st->share);
+    st->count = malloc(final.cubes * sizeof *st->count);
+    st->stats = malloc(train.cubes * sizeof *st->stats);
+    st->share = malloc(train.cubes * sizeof *st->share);
+    st->share_final = malloc(final.cubes * sizeof *st->share_final);
     st->inc = malloc(MC_BATCH * (size_t)dim * sizeof *st->inc);
     st->jac = malloc(MC_BATCH * sizeof *st->jac);
     st->weight = malloc(MC_BATCH * sizeof *st->weight);
     st->value = malloc(MC_BATCH * sizeof *st->value);
     st->cube = malloc(MC_BATCH * sizeof *st->cube);
-    if (ok && st->count && st->stats && st->share && st->inc && st->jac && st->weight &&
-        st->value && st->cube)
+    if (ok && st->count && st->stats && st->share && st->share_final && st->inc && st->jac &&
+        st->weight && st->value && st->cube)
         return true;
     state_free(st);
     return false;
@@ -195,26 +215,27 @@ static double evaluate_batch(const mc_integrand *ig, vegas_state *st, size_t cou
     return 0.0;
 }
 
-/* One phase: count[h] samples in each hypercube h, in hypercube order, through
- * the current map. Returns the final phase's estimate (0 for a training round). */
-static double run_phase(const mc_integrand *ig, vegas_state *st, size_t total, bool training,
-                        mc_run *run)
+/* One phase: count[h] samples in each hypercube h of g, in hypercube order,
+ * through the current map. Returns the final phase's estimate (0 for a
+ * training round). */
+static double run_phase(const mc_integrand *ig, vegas_state *st, vegas_strata g, size_t total,
+                        bool training, mc_run *run)
 {
     const int d = st->dim;
-    const double k = st->per_axis, volume = 1.0 / (double)st->cubes;
+    const double k = g.per_axis, volume = 1.0 / (double)g.cubes;
     double *x = run->scratch->u;
     double u[MC_BATCH * MC_MAX_DIM_U];
     size_t fill = 0, done = 0;
     double sum = 0.0;
-    for (size_t h = 0; h < st->cubes; h++) {
+    for (size_t h = 0; h < g.cubes; h++) {
         size_t nh = st->count[h];
         if (training)
             st->stats[h] = (mc_accum){0};
         double corner[MC_MAX_DIM_U];
         size_t cell = h;
         for (int a = 0; a < d; a++) {
-            corner[a] = (double)(cell % (size_t)st->per_axis);
-            cell /= (size_t)st->per_axis;
+            corner[a] = (double)(cell % (size_t)g.per_axis);
+            cell /= (size_t)g.per_axis;
         }
         double scale = volume / (double)nh;
         for (size_t s = 0; s < nh; s++) {
@@ -244,13 +265,37 @@ static double run_phase(const mc_integrand *ig, vegas_state *st, size_t total, b
     return sum;
 }
 
-/* sigma_h^beta from the round just run: the next phase's shares. */
+/* sigma_h^beta from the round just run: the next round's shares. */
 static void update_shares(vegas_state *st, double beta)
 {
-    for (size_t h = 0; h < st->cubes; h++) {
+    for (size_t h = 0; h < st->train.cubes; h++) {
         double var = mc_accum_variance(&st->stats[h]);
         st->share[h] = pow(sqrt(var > 0 ? var : 0.0), beta);
     }
+}
+
+/* The final hypercubes' shares: each that of the training hypercube holding
+ * its centre, over the final hypercubes that centre puts there (so a
+ * training hypercube's share is spread over its part of the final ones). */
+static void final_shares(vegas_state *st)
+{
+    const size_t kf = (size_t)st->final.per_axis, kt = (size_t)st->train.per_axis;
+    size_t *cover = st->count; /* final hypercubes per training one: count[] is free now */
+    memset(cover, 0, st->train.cubes * sizeof *cover);
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t h = 0; h < st->final.cubes; h++) {
+            size_t cell = h, coarse = 0, stride = 1;
+            for (int a = 0; a < st->dim; a++) {
+                size_t digit = cell % kf;
+                cell /= kf;
+                coarse += (2 * digit + 1) * kt / (2 * kf) * stride;
+                stride *= kt;
+            }
+            if (pass)
+                st->share_final[h] = st->share[coarse] / (double)cover[coarse];
+            else
+                cover[coarse]++;
+        }
 }
 
 /* The largest k >= 1 with 2 k^d <= evaluations. */
@@ -278,20 +323,23 @@ static double vegas_estimate(const mc_plan *plan, const mc_integrand *ig, size_t
         smallest = n_final;
     int increments = (int)(smallest / 4 < (size_t)p->increments ? smallest / 4 : (size_t)p->increments);
     vegas_state st;
-    if (!state_alloc(&st, d, hypercubes_per_axis(smallest, d), increments < 1 ? 1 : increments)) {
+    if (!state_alloc(&st, d, strata(hypercubes_per_axis(smallest, d), d),
+                     strata(hypercubes_per_axis(n_final, d), d), increments < 1 ? 1 : increments)) {
         fputs("mcvar: out of memory\n", stderr);
         abort();
     }
     for (size_t r = 0; r < rounds; r++) {
         size_t total = n_train / rounds + (r < n_train % rounds);
-        allocate(st.count, r ? st.share : NULL, st.cubes, total, 2);
-        run_phase(ig, &st, total, true, run);
+        allocate(st.count, r ? st.share : NULL, st.train.cubes, total, 2);
+        run_phase(ig, &st, st.train, total, true, run);
         update_shares(&st, p->beta);
-        mc_vegas_map_refine(&st.map, p->alpha);
+        if (r + 1 < rounds) /* the last round measures the strata of the final map */
+            mc_vegas_map_refine(&st.map, p->alpha);
     }
-    allocate(st.count, rounds ? st.share : NULL, st.cubes, n_final,
-             n_final >= 2 * st.cubes ? 2 : 1);
-    double estimate = run_phase(ig, &st, n_final, false, run);
+    if (rounds)
+        final_shares(&st);
+    allocate(st.count, rounds ? st.share_final : NULL, st.final.cubes, n_final, 1);
+    double estimate = run_phase(ig, &st, st.final, n_final, false, run);
     state_free(&st);
     return estimate;
 }
