@@ -9,25 +9,27 @@
  *
  *   I_hat = sum_h (V_h / n_h) sum_{s=1..n_h} J(y_hs) f(x(y_hs)),   V_h = 1/H,
  *
- * y_hs uniform in hypercube h. Of the n evaluations, floor(train n) adapt: they
- * run in `iterations` equal rounds, each but the last refining the map from
- * its samples' (J f)^2 (damped by alpha), each setting the next n_h proportional to
- * sigma_h^beta, sigma_h the standard deviation of J f in hypercube h in this
- * round (at least 2 samples each). The remaining evaluations then estimate with
- * the frozen map on finer hypercubes, each getting at least 1 sample and the
- * rest in proportion to the share of the training hypercube holding its
- * centre (spread evenly over the final hypercubes it holds). The training
- * samples enter only the map and the allocation, never the estimate, so given
- * them the final estimate is an unbiased stratified estimate, and so it is
- * unbiased outright; Lepage's variance-weighted combination of the iterations
- * is not offered (its weights depend on the samples they weigh: biased).
+ * y_hs uniform in hypercube h. Of the n evaluations, floor(train n) adapt. They
+ * run in `iterations` equal rounds; each but the last refines the map from its
+ * samples' (J f)^2 (damped by alpha, mixed with a share `uniform` of the
+ * uniform density), and each sets the next round's n_h proportional to
+ * sigma_h^beta, sigma_h the standard deviation of J f in hypercube h (at least
+ * 2 samples each). The last round thus measures the strata of the final map.
+ * The remaining evaluations estimate with that frozen map on finer hypercubes,
+ * each getting at least 1 sample and the rest in proportion to the share of
+ * the training hypercube holding its centre (spread evenly over the final
+ * hypercubes it holds). The training samples enter only the map and the
+ * allocation, never the estimate: given them, the final estimate is an
+ * unbiased stratified estimate, so it is unbiased outright. Lepage's
+ * variance-weighted combination of the iterations is not offered (its weights
+ * depend on the samples they weigh, which biases it).
  *
- * Sizes: k is the largest integer with 2 k^d no more than the evaluations of the
- * smallest round (for training) or of the final phase (for the estimate), so
- * half the final evaluations follow the allocation; the map has at most a
- * quarter of a round's evaluations
- * as increments. With fewer than 2 training evaluations nothing is trained. All
- * the state is allocated once per estimate; every number comes from run->rng. */
+ * Sizes: k is the largest integer with 2 k^d no more than the evaluations of
+ * the smallest round (for training) or of the final phase (for the estimate),
+ * so half the final evaluations follow the allocation; the map has at most a
+ * quarter of a round's evaluations as increments. With fewer than 2 training
+ * evaluations nothing is trained. All the state is allocated once per
+ * estimate; every number comes from run->rng. */
 #include "estimators/estimator.h"
 #include "estimators/estimators.h"
 #include "estimators/one_sample.h"
@@ -41,7 +43,7 @@
 #include <string.h>
 
 typedef struct vegas_params {
-    double train, alpha, beta;
+    double train, alpha, beta, uniform;
     long increments, iterations;
 } vegas_params;
 
@@ -54,6 +56,7 @@ static const mc_param vegas_params_doc[] = {
     {"train", "real", "0.25", "share of the n evaluations spent adapting, in [0, 0.9]"},
     {"alpha", "real", "1.5", "damping of the map's refinement, 0 (map stays uniform) to 4"},
     {"beta", "real", "0.75", "allocation n_h ~ sigma_h^beta, 0 (even) to 1"},
+    {"uniform", "real", "0.01", "share of the uniform density mixed into the map, 1e-6 to 1"},
     {"increments", "int", "256", "increments per axis of the map, 1 to 65536"},
     {"iterations", "int", "8", "training rounds, 1 to 1000"},
     {NULL, NULL, NULL, NULL},
@@ -68,6 +71,8 @@ static char *vegas_canonical(const vegas_params *p)
     mc_strbuf_real(&sb, p->alpha);
     mc_strbuf_printf(&sb, ",beta=");
     mc_strbuf_real(&sb, p->beta);
+    mc_strbuf_printf(&sb, ",uniform=");
+    mc_strbuf_real(&sb, p->uniform);
     mc_strbuf_printf(&sb, ",increments=%ld,iterations=%ld", p->increments, p->iterations);
     return mc_strbuf_take(&sb);
 }
@@ -80,6 +85,8 @@ static mc_status vegas_create(const mc_spec *spec, mc_estimator *est, mc_error *
         s = mc_spec_real(spec, "alpha", 1.5, 0.0, 4.0, &p.alpha, err);
     if (!s)
         s = mc_spec_real(spec, "beta", 0.75, 0.0, 1.0, &p.beta, err);
+    if (!s)
+        s = mc_spec_real(spec, "uniform", 0.01, 1e-6, 1.0, &p.uniform, err);
     if (!s)
         s = mc_spec_int(spec, "increments", 256, 1, 65536, &p.increments, err);
     if (!s)
@@ -334,7 +341,7 @@ static double vegas_estimate(const mc_plan *plan, const mc_integrand *ig, size_t
         run_phase(ig, &st, st.train, total, true, run);
         update_shares(&st, p->beta);
         if (r + 1 < rounds) /* the last round measures the strata of the final map */
-            mc_vegas_map_refine(&st.map, p->alpha);
+            mc_vegas_map_refine(&st.map, p->alpha, p->uniform);
     }
     if (rounds)
         final_shares(&st);

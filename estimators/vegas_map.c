@@ -98,21 +98,22 @@ void mc_vegas_map_add(mc_vegas_map *map, const int *inc, double w)
 }
 
 /* One axis: d[0..n) the weights, e[0..n] the edges, rewritten in place. */
-static void refine_axis(double *d, double *e, int n, double alpha, double *smooth,
-                        double *new_edges)
+static void refine_axis(double *d, double *e, int n, double alpha, double uniform_share,
+                        double *work, double *adapted)
 {
     double sum = 0.0;
     for (int i = 0; i < n; i++)
         sum += d[i];
     if (!(sum > 0.0) || !isfinite(sum) || n < 2)
         return;
-    /* Smoothing: neighbours weigh 1/8 each, the ends keep 7/8 of themselves. */
+    /* Smoothing: neighbours weigh 1/8 each, the ends keep 7/8 of themselves
+     * (the sum is unchanged). */
+    double *smooth = work;
     smooth[0] = (7.0 * d[0] + d[1]) / 8.0;
     smooth[n - 1] = (d[n - 2] + 7.0 * d[n - 1]) / 8.0;
     for (int i = 1; i < n - 1; i++)
         smooth[i] = (d[i - 1] + 6.0 * d[i] + d[i + 1]) / 8.0;
-    /* Damping: r -> ((1 - r) / ln(1/r))^alpha, which is 0 at r = 0 and tends to 1
-     * as r -> 1; then the floor that keeps every width positive. */
+    /* Damping: r -> ((1 - r) / ln(1/r))^alpha, 0 at r = 0, tending to 1 as r -> 1. */
     double total = 0.0;
     for (int i = 0; i < n; i++) {
         double r = smooth[i] / sum;
@@ -124,38 +125,48 @@ static void refine_axis(double *d, double *e, int n, double alpha, double *smoot
         smooth[i] = v;
         total += v;
     }
-    double floor_value = 1e-3 * total / n;
-    total = 0.0;
-    for (int i = 0; i < n; i++) {
-        smooth[i] = fmax(smooth[i], floor_value);
-        total += smooth[i];
-    }
-    /* New edges at equal shares of the damped weight, linear inside the old
-     * increments. */
+    /* The adapted edges: equal shares of the damped weight, linear inside the
+     * old increments (an increment of weight 0 gets no new edge). */
     double share = total / n, acc = 0.0;
     int i = 0;
-    new_edges[0] = 0.0;
+    adapted[0] = 0.0;
     for (int k = 1; k < n; k++) {
         double target = k * share;
         while (i < n - 1 && acc + smooth[i] < target) {
             acc += smooth[i];
             i++;
         }
-        double frac = fmin(1.0, fmax(0.0, (target - acc) / smooth[i]));
-        new_edges[k] = e[i] + frac * (e[i + 1] - e[i]);
+        double frac = smooth[i] > 0 ? fmin(1.0, fmax(0.0, (target - acc) / smooth[i])) : 1.0;
+        adapted[k] = e[i] + frac * (e[i + 1] - e[i]);
     }
-    new_edges[n] = 1.0;
-    memcpy(e, new_edges, (size_t)(n + 1) * sizeof *e);
+    adapted[n] = 1.0;
+    /* The mixture with the uniform density: F(x) = (1 - s) F_a(x) + s x, with F_a
+     * the adapted distribution function (k/n at adapted[k], linear between).
+     * F is linear between the adapted edges too, with F(adapted[j]) = cdf[j];
+     * the new edges are its inverse at k/n. */
+    double *cdf = work;
+    for (int j = 0; j <= n; j++)
+        cdf[j] = (1.0 - uniform_share) * j / n + uniform_share * adapted[j];
+    int j = 0;
+    for (int k = 1; k < n; k++) {
+        double target = (double)k / n;
+        while (j < n - 1 && cdf[j + 1] <= target)
+            j++;
+        double frac = fmin(1.0, fmax(0.0, (target - cdf[j]) / (cdf[j + 1] - cdf[j])));
+        e[k] = adapted[j] + frac * (adapted[j + 1] - adapted[j]);
+    }
+    e[0] = 0.0;
+    e[n] = 1.0;
 }
 
-void mc_vegas_map_refine(mc_vegas_map *map, double alpha)
+void mc_vegas_map_refine(mc_vegas_map *map, double alpha, double uniform_share)
 {
     const int n = map->increments;
     for (int a = 0; a < map->dim; a++) {
         double *d = map->weights + (size_t)a * (size_t)n;
         if (alpha > 0)
-            refine_axis(d, map->edges + (size_t)a * (size_t)(n + 1), n, alpha, map->work,
-                        map->work + n + 1);
+            refine_axis(d, map->edges + (size_t)a * (size_t)(n + 1), n, alpha, uniform_share,
+                        map->work, map->work + n + 1);
         memset(d, 0, (size_t)n * sizeof *d);
     }
 }

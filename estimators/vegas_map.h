@@ -16,10 +16,14 @@
  * Refinement: the weights accumulated per increment estimate
  * d_i = integral over increment i of (J f)^2 dy (the other axes integrated out);
  * they are smoothed, d_i <- (d_{i-1} + 6 d_i + d_{i+1}) / 8, normalised to r_i,
- * damped, d_i <- ((1 - r_i) / ln(1 / r_i))^alpha (Lepage 1978, eq. 18), floored at
- * 1e-3 of their mean so that every increment keeps a positive width (the map
- * then covers the whole cube and estimates through it stay unbiased), and the
- * new edges cut the old piecewise-linear axis into N pieces of equal d. */
+ * damped, d_i <- ((1 - r_i) / ln(1 / r_i))^alpha (Lepage 1978, eq. 18), and the
+ * new edges cut the old piecewise-linear axis into N pieces of equal d. Last,
+ * the new density is mixed with the uniform one, p <- (1 - s) p + s: the edges
+ * become the inverse of the mixed distribution function (1 - s) F + s x. So p
+ * >= s on every axis: the map covers the whole cube (estimates through it stay
+ * unbiased) and no point weighs more than J <= s^-d, which keeps a region
+ * that training saw as empty (the far side of a discontinuity cutting an
+ * increment) from costing a heavy-tailed estimate. */
 #ifndef MC_VEGAS_MAP_H
 #define MC_VEGAS_MAP_H
 
@@ -51,8 +55,9 @@ void mc_vegas_map_invert(const mc_vegas_map *map, const double *x, double *y);
  * increments inc[dim] (as mc_vegas_map_sample wrote them). */
 void mc_vegas_map_add(mc_vegas_map *map, const int *inc, double w);
 
-/* New edges from the accumulated weights, damped by alpha (0 keeps the map);
- * then the weights are cleared. An axis with no weight keeps its edges. */
-void mc_vegas_map_refine(mc_vegas_map *map, double alpha);
+/* New edges from the accumulated weights, damped by alpha (0 keeps the map),
+ * mixed with a share uniform_share in (0, 1] of the uniform density; then the
+ * weights are cleared. An axis with no weight keeps its edges. */
+void mc_vegas_map_refine(mc_vegas_map *map, double alpha, double uniform_share);
 
 #endif

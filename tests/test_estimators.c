@@ -540,7 +540,7 @@ static void test_vegas_map(void)
             ig->eval(ig, NULL, x, 1, &f, &counters);
             mc_vegas_map_add(&map, inc, (f * jac) * (f * jac));
         }
-        mc_vegas_map_refine(&map, 1.5);
+        mc_vegas_map_refine(&map, 1.5, 0.05);
     }
     /* The integral of p: width x pdf summed over the cells of the grid. */
     const double *e0 = map.edges, *e1 = map.edges + INC + 1;

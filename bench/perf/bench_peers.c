@@ -7,13 +7,15 @@
  *
  * Every method gets n evaluations per estimate (GSL's VEGAS its warm-up
  * included: a stage-0 call of 5 iterations on n/8, then a stage-1 call of 5
- * iterations on the rest; its evaluations are counted, not assumed), S
+ * iterations on the rest; its evaluations are counted, not assumed: its boxes
+ * round its calls down, so it makes fewer than n), S
  * independent seeds, one thread. MSE = mean (Y - I)^2 about the closed form,
  * efficiency 1 / (MSE x CPU seconds per estimate), and for each GSL method its
  * calibration: mean reported error over the actual RMSE (1 is honest, below 1
- * overconfident). The table's last columns: the best mcvar efficiency without
- * the adaptive estimators (uniform, stratified, importance), with them (vegas,
- * miser), each over the best GSL efficiency.
+ * overconfident). The summary table: the best mcvar efficiency without the
+ * adaptive estimators (uniform, stratified, importance) and with them (vegas,
+ * miser), each over the best GSL efficiency; mcvar's lowest RMSE beside GSL
+ * VEGAS's, scaled to n evaluations as RMSE sqrt(evaluations / n).
  *
  * Usage: bench_peers [N [SEEDS]], or MCVAR_PEERS_N and MCVAR_PEERS_SEEDS;
  * defaults 2^20 and 16 (the meson benchmark). A quick look: bench_peers 65536 4. */
@@ -189,7 +191,8 @@ int main(int argc, char **argv)
     enum { OURS = 5, BEFORE = 3 };
     typedef struct row_summary {
         char spec[64];
-        method_result best_before, best_after, best_gsl, vegas, gsl_vegas;
+        method_result best_before, best_after, best_gsl, gsl_vegas;
+        double best_rmse; /* the lowest RMSE of mcvar's estimators */
     } row_summary;
     row_summary rows[12];
     size_t count = 0;
@@ -232,14 +235,17 @@ int main(int argc, char **argv)
             }
             if (row->best_before.efficiency > row->best_after.efficiency)
                 row->best_after = row->best_before;
-            row->vegas = results[3];
+            row->best_rmse = INFINITY;
+            for (size_t e = 0; e < OURS; e++)
+                if (have[e])
+                    row->best_rmse = fmin(row->best_rmse, results[e].rmse);
             row->gsl_vegas = results[OURS + GSL_VEGAS];
             mc_integrand_free(ig);
             fflush(stdout);
         }
 
     printf("\n%-24s %-11s %-11s %-10s %10s %10s %11s %11s\n", "integrand", "best before",
-           "best after", "best GSL", "before/GSL", "after/GSL", "vegas rmse", "GSL-V rmse");
+           "best after", "best GSL", "before/GSL", "after/GSL", "best rmse", "GSL-V rmse");
     int wins = 0;
     for (size_t i = 0; i < count; i++) {
         const row_summary *r = &rows[i];
@@ -248,7 +254,7 @@ int main(int argc, char **argv)
         wins += after >= 1.0;
         printf("%-24s %-11s %-11s %-10s %10.3g %10.3g %11.4g %11.4g\n", r->spec,
                r->best_before.name, r->best_after.name, r->best_gsl.name, before, after,
-               r->vegas.rmse, r->gsl_vegas.rmse);
+               r->best_rmse, r->gsl_vegas.rmse * sqrt(r->gsl_vegas.evals / (double)n));
     }
     printf("\nmcvar's best >= GSL's best in %d of %zu rows (target: all)\n", wins, count);
     return 0;
