@@ -96,7 +96,7 @@ int mc_resolve_technique(const mc_integrand *ig, const char *name, char *why, si
 bool mc_unit_cube_only(const mc_integrand *ig, char *why, size_t why_size)
 {
     if (ig->outer)
-        snprintf(why, why_size, "has an outer stage: the cube it would warp is not one space");
+        snprintf(why, why_size, "has an outer stage (it adapts over points x of the unit cube alone)");
     else if (strcmp(ig->domain, "unit-cube"))
         snprintf(why, why_size, "inner domain is %s, not the unit cube", ig->domain);
     else if (!ig->techniques[0].identity || ig->dim_x > MC_MAX_DIM_U)

@@ -222,6 +222,17 @@ static double evaluate_batch(const mc_integrand *ig, vegas_state *st, size_t cou
     return 0.0;
 }
 
+/* The digits of hypercube h + 1 from those of h (axis 0 fastest): an
+ * odometer, so that no hypercube costs a division per axis. Returns how many
+ * axes changed (the lowest ones). */
+static int next_digits(int *digit, int dim, int per_axis)
+{
+    int a = 0;
+    while (a < dim && ++digit[a] == per_axis)
+        digit[a++] = 0;
+    return a + 1;
+}
+
 /* One phase: count[h] samples in each hypercube h of g, in hypercube order,
  * through the current map. Returns the final phase's estimate (0 for a
  * training round). */
@@ -229,21 +240,16 @@ static double run_phase(const mc_integrand *ig, vegas_state *st, vegas_strata g,
                         bool training, mc_run *run)
 {
     const int d = st->dim;
-    const double k = g.per_axis, volume = 1.0 / (double)g.cubes;
+    const double inv_k = 1.0 / g.per_axis, volume = 1.0 / (double)g.cubes;
     double *x = run->scratch->u;
     double u[MC_BATCH * MC_MAX_DIM_U];
     size_t fill = 0, done = 0;
     double sum = 0.0;
-    for (size_t h = 0; h < g.cubes; h++) {
+    int digit[MC_MAX_DIM_U] = {0};
+    for (size_t h = 0; h < g.cubes; h++, next_digits(digit, d, g.per_axis)) {
         size_t nh = st->count[h];
         if (training)
             st->stats[h] = (mc_accum){0};
-        double corner[MC_MAX_DIM_U];
-        size_t cell = h;
-        for (int a = 0; a < d; a++) {
-            corner[a] = (double)(cell % (size_t)g.per_axis);
-            cell /= (size_t)g.per_axis;
-        }
         double scale = volume / (double)nh;
         for (size_t s = 0; s < nh; s++) {
             if (!fill) { /* the numbers of a whole batch at once */
@@ -252,7 +258,7 @@ static double run_phase(const mc_integrand *ig, vegas_state *st, vegas_strata g,
             }
             double y[MC_MAX_DIM_U];
             for (int a = 0; a < d; a++) {
-                double v = (corner[a] + u[fill * (size_t)d + (size_t)a]) / k;
+                double v = (digit[a] + u[fill * (size_t)d + (size_t)a]) * inv_k;
                 y[a] = v < 1.0 ? v : 0x1.fffffffffffffp-1;
             }
             double jac = mc_vegas_map_sample(&st->map, y, x + fill * (size_t)d,
@@ -286,23 +292,27 @@ static void update_shares(vegas_state *st, double beta)
  * training hypercube's share is spread over its part of the final ones). */
 static void final_shares(vegas_state *st)
 {
+    const int d = st->dim;
     const size_t kf = (size_t)st->final.per_axis, kt = (size_t)st->train.per_axis;
     size_t *cover = st->count; /* final hypercubes per training one: count[] is free now */
     memset(cover, 0, st->train.cubes * sizeof *cover);
-    for (int pass = 0; pass < 2; pass++)
+    for (int pass = 0; pass < 2; pass++) {
+        int digit[MC_MAX_DIM_U] = {0};
+        size_t coarse_digit[MC_MAX_DIM_U] = {0}; /* (2 digit + 1) kt / (2 kf) */
+        int changed = d;
         for (size_t h = 0; h < st->final.cubes; h++) {
-            size_t cell = h, coarse = 0, stride = 1;
-            for (int a = 0; a < st->dim; a++) {
-                size_t digit = cell % kf;
-                cell /= kf;
-                coarse += (2 * digit + 1) * kt / (2 * kf) * stride;
-                stride *= kt;
-            }
+            for (int a = 0; a < changed && a < d; a++)
+                coarse_digit[a] = (2 * (size_t)digit[a] + 1) * kt / (2 * kf);
+            size_t coarse = 0;
+            for (int a = d - 1; a >= 0; a--)
+                coarse = coarse * kt + coarse_digit[a];
             if (pass)
                 st->share_final[h] = st->share[coarse] / (double)cover[coarse];
             else
                 cover[coarse]++;
+            changed = next_digits(digit, d, (int)kf);
         }
+    }
 }
 
 /* The largest k >= 1 with 2 k^d <= evaluations. */
