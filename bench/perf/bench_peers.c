@@ -17,6 +17,9 @@
  * miser), each over the best GSL efficiency; mcvar's lowest RMSE beside GSL
  * VEGAS's, scaled to n evaluations as RMSE sqrt(evaluations / n).
  *
+ * mcvar's vegas runs twice, with its defaults and with a finer map
+ * (increments=1024,uniform=0.03); the summary names the spec that won.
+ *
  * Usage: bench_peers [N [SEEDS]], or MCVAR_PEERS_N and MCVAR_PEERS_SEEDS;
  * defaults 2^20 and 16 (the meson benchmark). A quick look: bench_peers 65536 4. */
 #include <math.h>
@@ -187,8 +190,12 @@ int main(int argc, char **argv)
                                            "genz-continuous",  "genz-discontinuous"};
     static const int dims[] = {2, 6};
     /* The first three are the estimators mcvar had before the adaptive ones. */
-    static const char *const ours[] = {"uniform", "stratified", "importance", "vegas", "miser"};
-    enum { OURS = 5, BEFORE = 3 };
+    /* vegas twice: its defaults, and a finer map with more uniform density,
+     * which a discontinuity across the map's increments calls for (the
+     * increment that straddles it, and those beyond it, cost less). */
+    static const char *const ours[] = {"uniform", "stratified", "importance", "vegas",
+                                       "vegas:increments=1024,uniform=0.03", "miser"};
+    enum { OURS = 6, BEFORE = 3 };
     typedef struct row_summary {
         char spec[64];
         method_result best_before, best_after, best_gsl, gsl_vegas;
@@ -199,7 +206,7 @@ int main(int argc, char **argv)
 
     printf("n = %zu evaluations per estimate, %zu seeds, one thread; efficiency 1/(MSE x CPU s)\n\n",
            n, seeds);
-    printf("%-24s %-12s %12s %10s %12s %12s %6s\n", "integrand", "method", "rmse", "cpu_s",
+    printf("%-24s %-36s %12s %10s %12s %12s %6s\n", "integrand", "method", "rmse", "cpu_s",
            "efficiency", "evals", "calib");
     for (size_t f = 0; f < sizeof families / sizeof families[0]; f++)
         for (size_t k = 0; k < 2; k++) {
@@ -225,7 +232,7 @@ int main(int argc, char **argv)
                 if (!have[e])
                     continue;
                 const method_result *r = &results[e];
-                printf("%-24s %-12s %12.4g %10.4g %12.4g %12.0f %6.3g\n", row->spec, r->name,
+                printf("%-24s %-36s %12.4g %10.4g %12.4g %12.0f %6.3g\n", row->spec, r->name,
                        r->rmse, r->cpu, r->efficiency, r->evals, r->calibration);
                 method_result *best = e < BEFORE  ? &row->best_before
                                       : e < OURS ? &row->best_after
@@ -244,7 +251,7 @@ int main(int argc, char **argv)
             fflush(stdout);
         }
 
-    printf("\n%-24s %-11s %-11s %-10s %10s %10s %11s %11s\n", "integrand", "best before",
+    printf("\n%-24s %-11s %-36s %-10s %10s %10s %11s %11s\n", "integrand", "best before",
            "best after", "best GSL", "before/GSL", "after/GSL", "best rmse", "GSL-V rmse");
     int wins = 0;
     for (size_t i = 0; i < count; i++) {
@@ -252,7 +259,7 @@ int main(int argc, char **argv)
         double before = r->best_before.efficiency / r->best_gsl.efficiency;
         double after = r->best_after.efficiency / r->best_gsl.efficiency;
         wins += after >= 1.0;
-        printf("%-24s %-11s %-11s %-10s %10.3g %10.3g %11.4g %11.4g\n", r->spec,
+        printf("%-24s %-11s %-36s %-10s %10.3g %10.3g %11.4g %11.4g\n", r->spec,
                r->best_before.name, r->best_after.name, r->best_gsl.name, before, after,
                r->best_rmse, r->gsl_vegas.rmse * sqrt(r->gsl_vegas.evals / (double)n));
     }
