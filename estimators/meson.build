@@ -9,5 +9,8 @@ lib_sources += files(
   'splitting.c',
   'roulette.c',
   'mis.c',
+  'vegas_map.c',
+  'vegas.c',
+  'miser.c',
 )
 subdir('samplers')

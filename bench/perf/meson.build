@@ -8,3 +8,5 @@ benchmark('effect-cost', find_program('effect_cost.sh'), args: [mcvar_exe], time
 benchmark('geometry-load', executable('bench_geometry', 'bench_geometry.c', dependencies: mcvar_dep),
   args: [meson.project_source_root()], timeout: 300)
 benchmark('samplers', executable('bench_samplers', 'bench_samplers.c', dependencies: mcvar_dep))
+benchmark('peers', executable('bench_peers', 'bench_peers.c', dependencies: mcvar_dep),
+  timeout: 1800)
