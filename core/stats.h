@@ -1,4 +1,5 @@
-/* stats.h: the one accumulator, and the quantiles the tests and checks use.
+/* stats.h: the one accumulator, the quantiles the tests and checks use, and
+ * Pearson's chi-square test with pooled cells.
  *
  * mc_accum is Welford's online mean and sum of squared deviations (Welford 1962)
  * with the pairwise merge of Chan, Golub and LeVeque (1979):
@@ -10,6 +11,7 @@
 #ifndef MC_STATS_H
 #define MC_STATS_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 typedef struct mc_accum {
@@ -49,5 +51,24 @@ double mc_sidak(double alpha, double m);
 /* The (1 - alpha) confidence interval for a variance from S^2 of m samples:
  *   [(m-1) S^2 / chi2_{1-alpha/2}, (m-1) S^2 / chi2_{alpha/2}]. */
 void mc_variance_interval(double s2, double m, double alpha, double *lo, double *hi);
+
+/* Pearson's chi-square test of observed counts against expected ones, after
+ * Mitsuba 3's ChiSquareTest: cells are taken in increasing expected count, and
+ * those below min_expected are pooled (with the next ones, until the pool
+ * reaches min_expected). Where Mitsuba makes one pool of them all, here each
+ * pool is closed once it reaches min_expected and a new one begun (a remainder
+ * joins the last), so that a small sample still leaves degrees of freedom;
+ * the groups depend on the expected counts only, so the law is unchanged.
+ * dof = groups and cells used - 1; p from GSL's chi-square upper tail. Any count in a cell of expected count 0 makes the test fail outright
+ * (p = 0, zero_expected_hits > 0), as do fewer than two usable cells (p = 0). */
+typedef struct mc_chi2_result {
+    double statistic;
+    double dof;
+    double p_value;
+    size_t pooled_cells;        /* cells merged into the pool */
+    double zero_expected_hits;  /* samples in cells whose expected count is 0 */
+} mc_chi2_result;
+void mc_chi2_pooled(const double *observed, const double *expected, size_t cells,
+                    double min_expected, mc_chi2_result *result);
 
 #endif

@@ -1,8 +1,7 @@
-/* warp_table.c: the named warps, their charts, the cell probabilities and the
- * pooled chi-square test (warp_table.h). The test follows Mitsuba 3's
- * ChiSquareTest (mitsuba/python/chi2.py): histogram over a 2-D parametrization,
- * expected counts by integrating the pdf over each cell, cells with expected
- * count below 5 pooled, the p-value from the chi-square distribution. */
+/* warp_table.c: the named warps, their charts and the cell probabilities
+ * (warp_table.h), as Mitsuba 3's ChiSquareTest (mitsuba/python/chi2.py) builds
+ * them: a histogram over a 2-D parametrization, expected counts by integrating
+ * the pdf over each cell. The pooled test itself is mc_chi2_pooled (stats.h). */
 #include "core/warp_table.h"
 
 #include <math.h>
@@ -12,7 +11,6 @@
 
 #include <gsl/gsl_integration.h>
 
-#include "core/stats.h"
 
 static const double pi = 3.14159265358979323846;
 static const double two_pi = 6.28318530717958647693;
@@ -749,73 +747,4 @@ mc_status mc_warp_cell_measures(const mc_warp *w, int ns, int nt, int order, dou
                                 mc_error *err)
 {
     return integrate_cells(w, ns, nt, order, false, measure, err);
-}
-
-/* ---- Chi-square ------------------------------------------------------------------ */
-
-typedef struct cell_count {
-    double expected, observed;
-} cell_count;
-
-static int by_expected(const void *a, const void *b)
-{
-    double x = ((const cell_count *)a)->expected, y = ((const cell_count *)b)->expected;
-    return (x > y) - (x < y);
-}
-
-void mc_chi2_pooled(const double *observed, const double *expected, size_t cells,
-                    double min_expected, mc_chi2_result *r)
-{
-    memset(r, 0, sizeof *r);
-    cell_count *c = malloc(cells * sizeof *c);
-    if (!c) {
-        r->p_value = NAN;
-        return;
-    }
-    for (size_t i = 0; i < cells; i++)
-        c[i] = (cell_count){expected[i], observed[i]};
-    qsort(c, cells, sizeof *c, by_expected);
-    /* The groups depend on the expected counts alone, so X^2 keeps its
-     * chi-square law. last_e, last_o: the last group flushed, to absorb a
-     * remainder below min_expected. */
-    double pool_e = 0.0, pool_o = 0.0, last_e = 0.0, last_o = 0.0, stat = 0.0, used = 0.0;
-    for (size_t i = 0; i < cells; i++) {
-        if (c[i].expected == 0) {
-            r->zero_expected_hits += c[i].observed;
-            continue;
-        }
-        if (c[i].expected < min_expected || pool_e > 0) {
-            pool_e += c[i].expected;
-            pool_o += c[i].observed;
-            r->pooled_cells++;
-            if (pool_e >= min_expected) {
-                stat += (pool_o - pool_e) * (pool_o - pool_e) / pool_e;
-                used += 1.0;
-                last_e = pool_e;
-                last_o = pool_o;
-                pool_e = pool_o = 0.0;
-            }
-            continue;
-        }
-        double d = c[i].observed - c[i].expected;
-        stat += d * d / c[i].expected;
-        used += 1.0;
-    }
-    if (pool_e > 0) {
-        if (last_e > 0) { /* merge the remainder into the last group */
-            stat -= (last_o - last_e) * (last_o - last_e) / last_e;
-            pool_e += last_e;
-            pool_o += last_o;
-        } else {
-            used += 1.0;
-        }
-        stat += (pool_o - pool_e) * (pool_o - pool_e) / pool_e;
-    }
-    free(c);
-    r->statistic = stat;
-    r->dof = used - 1.0;
-    if (r->zero_expected_hits > 0 || !(r->dof >= 1))
-        r->p_value = 0.0;
-    else
-        r->p_value = mc_chi2_upper(stat, r->dof);
 }

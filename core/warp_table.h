@@ -122,23 +122,4 @@ mc_status mc_warp_cell_probabilities(const mc_warp *w, int ns, int nt, int order
 mc_status mc_warp_cell_measures(const mc_warp *w, int ns, int nt, int order, double *measure,
                                 mc_error *err);
 
-/* Pearson's chi-square test of observed counts against expected ones, after
- * Mitsuba 3's ChiSquareTest: cells are taken in increasing expected count, and
- * those below min_expected are pooled (with the next ones, until the pool
- * reaches min_expected). Where Mitsuba makes one pool of them all, here each
- * pool is closed once it reaches min_expected and a new one begun (a remainder
- * joins the last), so that a small sample still leaves degrees of freedom;
- * the groups depend on the expected counts only, so the law is unchanged.
- * dof = groups and cells used - 1; p from GSL's chi-square upper tail. Any count in a cell of expected count 0 makes the test fail outright
- * (p = 0, zero_expected_hits > 0), as do fewer than two usable cells (p = 0). */
-typedef struct mc_chi2_result {
-    double statistic;
-    double dof;
-    double p_value;
-    size_t pooled_cells;        /* cells merged into the pool */
-    double zero_expected_hits;  /* samples in cells whose expected count is 0 */
-} mc_chi2_result;
-void mc_chi2_pooled(const double *observed, const double *expected, size_t cells,
-                    double min_expected, mc_chi2_result *result);
-
 #endif

@@ -1,3 +1,3 @@
 lib_sources += files('csv.c', 'png.c')
 lib_sources += files('exr.c')
-lib_sources += files('analysis.c', 'plots.c', 'report_md.c', 'check.c')
+lib_sources += files('analysis.c', 'plots.c', 'report_md.c', 'check.c', 'bounds_file.c')

@@ -19,6 +19,7 @@
 
 #include "bench/cli/cli.h"
 #include "core/rng.h"
+#include "core/stats.h"
 #include "core/warp_table.h"
 #include "reports/csv.h"
 #include "reports/png.h"
