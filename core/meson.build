@@ -6,4 +6,5 @@ lib_sources += files(
   'warp.c',
   'distribution.c',
   'warp_table.c',
+  'pareto.c',
 )

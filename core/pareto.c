@@ -1,0 +1,199 @@
+/* pareto.c: the tail keeper and the generalized Pareto shape fit (pareto.h).
+ *
+ * Zhang and Stephens, "A New and Efficient Estimation Method for the
+ * Generalized Pareto Distribution" (Technometrics 2009), in the form PSIS uses
+ * (Vehtari, Simpson, Gelman, Yao and Gabry, "Pareto Smoothed Importance
+ * Sampling", JMLR 2024, and its reference code). With theta = -k / sigma the
+ * profile log-likelihood of m exceedances z is
+ *   l(theta) = m (log(-theta / k(theta)) - k(theta) - 1),
+ *   k(theta) = mean log(1 - theta z_i).
+ * theta is averaged over a grid of G = 30 + floor(sqrt(m)) points,
+ *   theta_j = 1 / z_(m) + (1 - sqrt(G / (j - 1/2))) / (3 z_(q)),
+ * z_(q) the first quartile, with weights proportional to exp(l(theta_j)):
+ * a posterior mean of theta under an empirical prior. Every theta_j is below
+ * 1 / z_(m), so each log is defined. Then k = k(theta-hat), sigma =
+ * -k / theta-hat, and PSIS's weakly informative prior pulls k toward 1/2 by
+ * ten pseudo-observations: k <- (m k + 5) / (m + 10). */
+#include "core/pareto.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+bool mc_tail_init(mc_tail *t, size_t capacity)
+{
+    *t = (mc_tail){.capacity = capacity};
+    t->heap = malloc((capacity ? capacity : 1) * sizeof *t->heap);
+    return t->heap != NULL;
+}
+
+void mc_tail_free(mc_tail *t)
+{
+    if (!t)
+        return;
+    free(t->heap);
+    *t = (mc_tail){0};
+}
+
+static void sift_up(double *h, size_t i)
+{
+    double x = h[i];
+    while (i > 0) {
+        size_t parent = (i - 1) / 2;
+        if (!(h[parent] > x))
+            break;
+        h[i] = h[parent];
+        i = parent;
+    }
+    h[i] = x;
+}
+
+static void sift_down(double *h, size_t count, size_t i)
+{
+    double x = h[i];
+    for (;;) {
+        size_t child = 2 * i + 1;
+        if (child >= count)
+            break;
+        if (child + 1 < count && h[child + 1] < h[child])
+            child++;
+        if (!(h[child] < x))
+            break;
+        h[i] = h[child];
+        i = child;
+    }
+    h[i] = x;
+}
+
+static void keep(mc_tail *t, double a)
+{
+    if (t->count < t->capacity) {
+        t->heap[t->count] = a;
+        sift_up(t->heap, t->count++);
+    } else if (t->capacity > 0 && a > t->heap[0]) {
+        t->heap[0] = a;
+        sift_down(t->heap, t->count, 0);
+    }
+}
+
+void mc_tail_add_values(mc_tail *t, const double *values, size_t count)
+{
+    if (!t)
+        return;
+    t->seen += count;
+    for (size_t i = 0; i < count; i++) {
+        double a = fabs(values[i]);
+        /* Once full, almost every value is rejected by this one comparison. */
+        if ((t->count < t->capacity || a > t->heap[0]) && a < INFINITY)
+            keep(t, a);
+    }
+}
+
+void mc_tail_merge(mc_tail *to, const mc_tail *from)
+{
+    for (size_t i = 0; i < from->count; i++)
+        keep(to, from->heap[i]);
+    to->seen += from->seen;
+}
+
+static int by_value(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+const double *mc_tail_sort(mc_tail *t)
+{
+    qsort(t->heap, t->count, sizeof *t->heap, by_value);
+    return t->heap;
+}
+
+size_t mc_pareto_tail_length(uint64_t samples)
+{
+    double s = (double)samples;
+    return (size_t)ceil(fmin(0.2 * s, 3.0 * sqrt(s)));
+}
+
+/* k(theta) = mean log(1 - theta z_i), z_i = x_i - u. */
+static double k_of(double theta, const double *x, size_t m, double u)
+{
+    double sum = 0.0;
+    for (size_t i = 0; i < m; i++)
+        sum += log1p(-theta * (x[i] - u));
+    return sum / (double)m;
+}
+
+/* The fit to the exceedances x_i - u of x[0..m-1], increasing. */
+static double fit_above(const double *x, size_t m, double u, double *sigma)
+{
+    if (sigma)
+        *sigma = NAN;
+    if (m < 5)
+        return NAN;
+    size_t grid = 30 + (size_t)floor(sqrt((double)m));
+    double *theta = malloc(2 * grid * sizeof *theta);
+    if (!theta)
+        return NAN;
+    double *loglik = theta + grid;
+    double z_max = x[m - 1] - u;
+    double z_quartile = x[(size_t)floor((double)m / 4.0 + 0.5) - 1] - u;
+    double best = -INFINITY;
+    for (size_t j = 0; j < grid; j++) {
+        theta[j] = 1.0 / z_max +
+                   (1.0 - sqrt((double)grid / ((double)j + 0.5))) / (3.0 * z_quartile);
+        double k = k_of(theta[j], x, m, u);
+        loglik[j] = (double)m * (log(-theta[j] / k) - k - 1.0);
+        if (loglik[j] > best)
+            best = loglik[j];
+    }
+    /* Weights exp(l_j - max l), normalized: no overflow, and the weights below
+     * rounding (PSIS drops those under 10 epsilon) add nothing. */
+    double wsum = 0.0, tsum = 0.0;
+    for (size_t j = 0; j < grid; j++) {
+        double w = isfinite(loglik[j]) ? exp(loglik[j] - best) : 0.0;
+        wsum += w;
+        tsum += w * theta[j];
+    }
+    free(theta);
+    double theta_hat = tsum / wsum;
+    double k = k_of(theta_hat, x, m, u);
+    if (sigma)
+        *sigma = -k / theta_hat;
+    return ((double)m * k + 10.0 * 0.5) / ((double)m + 10.0);
+}
+
+double mc_pareto_fit(const double *z, size_t m, double *sigma)
+{
+    return fit_above(z, m, 0.0, sigma);
+}
+
+double mc_tail_pareto_k(mc_tail *t)
+{
+    if (t->count < 2)
+        return NAN;
+    const double *v = mc_tail_sort(t);
+    size_t tail = mc_pareto_tail_length(t->seen);
+    if (tail > t->count - 1)
+        tail = t->count - 1;
+    size_t first = t->count - tail;
+    double u = v[first - 1];
+    /* Values tied with the threshold are not above it. */
+    while (first < t->count && !(v[first] > u))
+        first++;
+    return fit_above(v + first, t->count - first, u, NULL);
+}
+
+mc_tail_class mc_tail_class_of(double k)
+{
+    if (k >= 0.5)
+        return MC_TAIL_INFINITE;
+    if (k >= 0.25)
+        return MC_TAIL_HEAVY;
+    return MC_TAIL_LIGHT;
+}
+
+const char *mc_tail_class_name(mc_tail_class c)
+{
+    static const char *const names[] = {"light", "heavy", "infinite"};
+    return names[c];
+}

@@ -1,0 +1,66 @@
+/* pareto.h: the tail of a cell's sample contributions. A fixed-size keeper of
+ * the largest |values| seen (a min-heap), and the generalized Pareto shape
+ * estimate k-hat fitted to them as Pareto-smoothed importance sampling does
+ * (Vehtari, Simpson, Gelman, Yao and Gabry, "Pareto Smoothed Importance
+ * Sampling", JMLR 2024), by the estimator of Zhang and Stephens ("A New and
+ * Efficient Estimation Method for the Generalized Pareto Distribution",
+ * Technometrics 2009).
+ *
+ * The generalized Pareto law of the exceedances z = x - u over a threshold u,
+ * F(z) = 1 - (1 + k z / sigma)^(-1/k), has moments of order r < 1/k only: a
+ * mean for k < 1, a variance for k < 1/2, a fourth moment for k < 1/4. Any law
+ * in the domain of attraction of a power tail P(X > x) ~ x^(-1/k) has
+ * exceedances of this form over a high threshold (Pickands 1975), so k-hat over
+ * the largest values of a cell says which moments of f/p exist. */
+#ifndef MC_PARETO_H
+#define MC_PARETO_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+/* The largest finite |values| offered: heap[0] is the smallest kept. */
+typedef struct mc_tail {
+    double *heap;
+    size_t capacity, count;
+    uint64_t seen; /* values offered (finite or not) */
+} mc_tail;
+
+/* Room for the capacity largest values; false when out of memory. */
+bool mc_tail_init(mc_tail *t, size_t capacity);
+void mc_tail_free(mc_tail *t);
+/* Offer count values; NaN and infinities are counted in seen, never kept. A NULL
+ * t does nothing, so estimators may feed a keeper that is not there. */
+void mc_tail_add_values(mc_tail *t, const double *values, size_t count);
+/* to <- the largest to->capacity of both (a multiset, so the result does not
+ * depend on the order of merges); seen adds up. */
+void mc_tail_merge(mc_tail *to, const mc_tail *from);
+/* The kept values in increasing order (destroys the heap order of t). */
+const double *mc_tail_sort(mc_tail *t);
+
+/* PSIS's tail length for S draws: ceil(min(S / 5, 3 sqrt(S))). */
+size_t mc_pareto_tail_length(uint64_t samples);
+
+/* k-hat from exceedances z[0..m-1] > 0 in increasing order (m >= 5): the
+ * Zhang-Stephens posterior mean of theta with PSIS's weak prior on k,
+ * k <- (m k + 10 * 0.5) / (m + 10). sigma (may be NULL) gets the scale. */
+double mc_pareto_fit(const double *z, size_t m, double *sigma);
+
+/* The PSIS diagnostic of a keeper holding at least mc_pareto_tail_length(seen)
+ * + 1 values: the threshold is the largest value outside the tail, the tail the
+ * values above it. NaN when fewer than 5 values exceed the threshold (too few
+ * samples, or a bounded tail whose top values are all equal). Sorts t. */
+double mc_tail_pareto_k(mc_tail *t);
+
+/* Which moments of the contributions the fit says exist. */
+typedef enum mc_tail_class {
+    MC_TAIL_LIGHT,    /* k < 1/4 (or no fit): a finite fourth moment */
+    MC_TAIL_HEAVY,    /* 1/4 <= k < 1/2: a finite variance, no fourth moment */
+    MC_TAIL_INFINITE, /* k >= 1/2: no finite variance */
+} mc_tail_class;
+
+mc_tail_class mc_tail_class_of(double k);
+/* "light", "heavy", "infinite". */
+const char *mc_tail_class_name(mc_tail_class c);
+
+#endif
