@@ -183,6 +183,17 @@ double mc_tail_pareto_k(mc_tail *t)
     return fit_above(v + first, t->count - first, u, NULL);
 }
 
+double mc_pareto_k_stderr(double k, uint64_t samples)
+{
+    return fabs(1.0 + k) / sqrt((double)mc_pareto_tail_length(samples));
+}
+
+bool mc_pareto_fourth_moment_shown(double k, uint64_t samples)
+{
+    /* 1.2816: the standard normal 0.9 quantile. */
+    return isnan(k) || k + 1.2815515655446004 * mc_pareto_k_stderr(k, samples) < 0.25;
+}
+
 mc_tail_class mc_tail_class_of(double k)
 {
     if (k >= 0.5)

@@ -52,6 +52,16 @@ double mc_pareto_fit(const double *z, size_t m, double *sigma);
  * samples, or a bounded tail whose top values are all equal). Sorts t. */
 double mc_tail_pareto_k(mc_tail *t);
 
+/* The standard error of k-hat from S samples, (1 + k) / sqrt(L), L the tail
+ * length: the inverse Fisher information of the shape (Smith, "Maximum
+ * likelihood estimation in a class of nonregular cases", Biometrika 1985),
+ * which the Zhang-Stephens estimator attains. */
+double mc_pareto_k_stderr(double k, uint64_t samples);
+/* Whether a fit k-hat of S samples shows a finite fourth moment: its one-sided
+ * 90% upper bound k-hat + 1.2816 se is below 1/4. True without a fit (NaN: no
+ * tail to speak of). */
+bool mc_pareto_fourth_moment_shown(double k, uint64_t samples);
+
 /* Which moments of the contributions the fit says exist. */
 typedef enum mc_tail_class {
     MC_TAIL_LIGHT,    /* k < 1/4 (or no fit): a finite fourth moment */

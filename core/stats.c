@@ -7,6 +7,8 @@
 
 #include <gsl/gsl_cdf.h>
 
+#include "core/rng.h"
+
 void mc_accum_merge(mc_accum *a, const mc_accum *b)
 {
     if (b->n == 0)
@@ -44,6 +46,41 @@ void mc_variance_interval(double s2, double m, double alpha, double *lo, double 
     double dof = m - 1.0;
     *lo = dof * s2 / mc_chi2_quantile(1.0 - alpha / 2.0, dof);
     *hi = dof * s2 / mc_chi2_quantile(alpha / 2.0, dof);
+}
+
+static int by_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+void mc_bootstrap_variance_interval(const double *y, size_t m, double alpha, size_t b,
+                                    uint64_t seed, double *lo, double *hi)
+{
+    *lo = *hi = NAN;
+    mc_accum all = {0};
+    for (size_t j = 0; j < m; j++)
+        mc_accum_add(&all, y[j]);
+    double s2 = mc_accum_variance(&all);
+    double *ratio = malloc((b ? b : 1) * sizeof *ratio);
+    if (!ratio || !(s2 > 0.0) || b < 2) {
+        free(ratio);
+        return;
+    }
+    mc_rng r;
+    mc_rng_seed(&r, seed);
+    for (size_t i = 0; i < b; i++) {
+        mc_accum a = {0};
+        for (size_t j = 0; j < m; j++)
+            mc_accum_add(&a, y[(size_t)(mc_rng_double(&r) * (double)m)]);
+        ratio[i] = mc_accum_variance(&a) / s2;
+    }
+    qsort(ratio, b, sizeof *ratio, by_double);
+    double q_lo = ratio[(size_t)floor(alpha / 2.0 * (double)(b - 1))];
+    double q_hi = ratio[(size_t)ceil((1.0 - alpha / 2.0) * (double)(b - 1))];
+    free(ratio);
+    *lo = s2 / q_hi;
+    *hi = q_lo > 0.0 ? s2 / q_lo : INFINITY;
 }
 
 /* Pearson's chi-square with pooling (stats.h). */

@@ -52,6 +52,16 @@ double mc_sidak(double alpha, double m);
  *   [(m-1) S^2 / chi2_{1-alpha/2}, (m-1) S^2 / chi2_{alpha/2}]. */
 void mc_variance_interval(double s2, double m, double alpha, double *lo, double *hi);
 
+/* The same interval with the bootstrap in place of the chi-square law (Efron
+ * and Tibshirani, "An Introduction to the Bootstrap", 1993): the quantiles
+ * q_a of S*^2 / S^2 over b resamples of y[m] with replacement, drawn from a
+ * generator seeded with seed, give [S^2 / q_{1-alpha/2}, S^2 / q_{alpha/2}],
+ * as the chi-square interval is [S^2 / c_{1-alpha/2}, S^2 / c_{alpha/2}] with c
+ * the quantiles of S^2 / sigma^2 under normal y. NaN bounds when out of memory
+ * or S^2 = 0. */
+void mc_bootstrap_variance_interval(const double *y, size_t m, double alpha, size_t b,
+                                    uint64_t seed, double *lo, double *hi);
+
 /* Pearson's chi-square test of observed counts against expected ones, after
  * Mitsuba 3's ChiSquareTest: cells are taken in increasing expected count, and
  * those below min_expected are pooled (with the next ones, until the pool

@@ -15,6 +15,7 @@
 #include <stddef.h>
 
 #include "core/error.h"
+#include "core/pareto.h"
 #include "core/rng.h"
 #include "core/spec.h"
 #include "integrands/integrand.h"
@@ -40,6 +41,7 @@ typedef struct mc_run {
     mc_rng rng_aux;   /* decisions that must not shift the sample stream (roulette) */
     mc_counters counters;
     mc_scratch *scratch;
+    mc_tail *tail;    /* the largest |sample contributions| (core/pareto.h); NULL keeps none */
 } mc_run;
 
 typedef struct mc_estimator mc_estimator;

@@ -265,6 +265,7 @@ static double weighted_sum(const mis_plan *pl, const mc_integrand *ig, const voi
         double value = mc_mis_weight(pl->heuristic, q, pl->count, i, pl->beta, pl->alpha) *
                        s->f[j] / p_i;
         run->counters.nonfinite += !isfinite(value);
+        mc_tail_add_values(run->tail, &value, 1);
         sum += value;
     }
     return sum;

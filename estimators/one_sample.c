@@ -51,8 +51,9 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
     return values;
 }
 
-double mc_sum_values(const double *values, size_t count, mc_counters *counters)
+double mc_sum_values(const double *values, size_t count, mc_run *run)
 {
+    mc_tail_add_values(run->tail, values, count);
     /* Four partial sums: the additions overlap instead of waiting on each
      * other (a single chain costs one add latency per sample), and the error
      * grows more slowly than with one running sum. */
@@ -73,7 +74,7 @@ double mc_sum_values(const double *values, size_t count, mc_counters *counters)
     if (!isfinite(sum))
         for (i = 0; i < count; i++)
             nonfinite += !isfinite(values[i]);
-    counters->nonfinite += nonfinite;
+    run->counters.nonfinite += nonfinite;
     return sum;
 }
 
@@ -101,7 +102,7 @@ double mc_estimate_independent(const mc_integrand *ig, int t, size_t n, mc_run *
         size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
         mc_rng_fill(&run->rng, run->scratch->u, count * dims);
         const double *values = mc_one_sample_batch(ig, t, run->scratch->u, count, run);
-        sum += mc_sum_values(values, count, &run->counters);
+        sum += mc_sum_values(values, count, run);
     }
     return sum / (double)n;
 }

@@ -12,9 +12,10 @@
 const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u, size_t count,
                                   mc_run *run);
 
-/* Sum of count values; NaN/Inf values are counted in counters->nonfinite and
- * kept in the sum, so that they show in the estimate instead of vanishing. */
-double mc_sum_values(const double *values, size_t count, mc_counters *counters);
+/* Sum of count values; NaN/Inf values are counted in run->counters.nonfinite
+ * and kept in the sum, so that they show in the estimate instead of vanishing.
+ * The values are offered to run->tail. */
+double mc_sum_values(const double *values, size_t count, mc_run *run);
 
 /* Primary numbers one sample of technique t consumes: d_outer + dim_u. */
 static inline int mc_one_sample_dims(const mc_integrand *ig, int t)

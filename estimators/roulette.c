@@ -171,7 +171,7 @@ static double roulette_estimate(const mc_plan *plan, const mc_integrand *ig, siz
             }
             s->f[i] = value;
         }
-        sum += mc_sum_values(s->f, count, c);
+        sum += mc_sum_values(s->f, count, run);
     }
     return sum / (double)n;
 }

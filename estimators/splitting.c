@@ -106,7 +106,7 @@ static double splitting_estimate(const mc_plan *plan, const mc_integrand *ig, si
             ig->eval(ig, s->ctx, s->x, k, s->f, c);
             for (size_t i = 0; i < k; i++)
                 s->f[i] = s->pdf[i] > 0 ? s->f[i] / s->pdf[i] : 0.0;
-            value += mc_sum_values(s->f, k, c) / (double)k;
+            value += mc_sum_values(s->f, k, run) / (double)k;
         }
         sum += value;
     }

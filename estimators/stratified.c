@@ -101,7 +101,7 @@ static double stratified_estimate(const mc_plan *plan, const mc_integrand *ig, s
             }
         }
         const double *values = mc_one_sample_batch(ig, pl->technique, u, count, run);
-        sum += mc_sum_values(values, count, &run->counters);
+        sum += mc_sum_values(values, count, run);
     }
     return sum / (double)n;
 }

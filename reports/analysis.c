@@ -23,6 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/pareto.h"
 #include "core/stats.h"
 #include "estimators/estimators.h"
 #include "integrands/integrand.h"
@@ -89,8 +90,16 @@ bool mc_row_zero_variance(const mc_row *row)
     return row->variance <= floor * floor;
 }
 
+/* Whether the cell's tail fit says its variance is infinite (README: "Diagnostics"). */
+static bool infinite_variance(const mc_row *row)
+{
+    return mc_tail_class_of(row->pareto_k) == MC_TAIL_INFINITE;
+}
+
 static double row_efficiency(const mc_row *row)
 {
+    if (infinite_variance(row))
+        return NAN;
     if (mc_row_zero_variance(row))
         return INFINITY;
     if (isfinite(row->efficiency))
@@ -110,6 +119,8 @@ double mc_time_to_rel_rmse(const mc_row *row, double r, bool bias_significant)
     /* No estimate costs less than one sample, however small its variance. */
     double one_sample = row->ns_per_sample * 1e-9;
     double eff = row_efficiency(row);
+    if (isnan(eff))
+        return NAN;
     if (isinf(eff))
         return one_sample;
     return fmax(1.0 / (eff * target), one_sample);
@@ -172,7 +183,7 @@ static double theory_slope(const mc_series *s, const mc_row *rows)
 static bool usable_variance(const mc_row *row)
 {
     return isfinite(row->variance) && row->variance > 0.0 && !mc_row_zero_variance(row) &&
-           row->n > 0;
+           row->n > 0 && !infinite_variance(row);
 }
 
 /* Sorting keys: a value and the index it belongs to (qsort has no context). */
@@ -354,7 +365,9 @@ static mc_status analyse_series(mc_analysis *a, mc_series *se, mc_error *err)
     if (se->has_fit && isfinite(se->theory_slope)) {
         double lo, hi;
         mc_fit_interval(&se->fit, a->slope_level, &lo, &hi);
-        se->slope_off = isfinite(lo) && (se->theory_slope < lo || se->theory_slope > hi);
+        se->slope_too_few = se->fit.points < MC_SLOPE_MIN_POINTS;
+        se->slope_off = !se->slope_too_few && isfinite(lo) &&
+                        (se->theory_slope < lo || se->theory_slope > hi);
     }
     se->at = se->rows[se->count - 1];
     const mc_row *at = &a->rows[se->at];
@@ -376,13 +389,13 @@ mc_status mc_analysis_build(const mc_row *rows, size_t count, mc_analysis *out, 
     if (status)
         return status;
 
-    /* The slope check's family: the series with an interval and a theory. */
+    /* The slope check's family: the series with enough points to test. */
     size_t fits = 0;
     for (size_t s = 0; s < out->count; s++) {
         size_t usable = 0;
         for (size_t i = 0; i < out->series[s].count; i++)
             usable += usable_variance(&rows[out->series[s].rows[i]]);
-        fits += usable >= 3;
+        fits += usable >= MC_SLOPE_MIN_POINTS;
     }
     out->slope_level = mc_sidak(MC_ANALYSIS_ALPHA, fits > 0 ? (double)fits : 1.0);
     for (size_t s = 0; s < out->count; s++)

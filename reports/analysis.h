@@ -74,6 +74,11 @@ bool mc_row_zero_variance(const mc_row *row);
  * (formula above); bias_significant subtracts the squared bias from the target. */
 double mc_time_to_rel_rmse(const mc_row *row, double r, bool bias_significant);
 
+/* The slope is tested against theory from this many points: with 3, the
+ * family-corrected t quantile on 1 degree of freedom (63.7 at 0.01) is so wide
+ * that the test could practically never fire. */
+#define MC_SLOPE_MIN_POINTS 4
+
 typedef struct mc_series {
     const char *integrand, *estimator; /* borrowed from the rows */
     size_t *rows;          /* indices into the analysed rows, by increasing n */
@@ -82,6 +87,7 @@ typedef struct mc_series {
     mc_fit fit;            /* ln variance on ln n, 95% interval */
     double theory_slope;   /* NaN when the theory is unknown */
     bool slope_off;        /* theory outside the family-corrected interval */
+    bool slope_too_few;    /* a theory, but fewer than MC_SLOPE_MIN_POINTS points */
     size_t at;             /* the row of the summary figures: the largest n */
     double efficiency;     /* that row's, 1 / (variance * seconds per estimate) */
     double rel_efficiency; /* over uniform's on this integrand; NaN without uniform */

@@ -9,14 +9,16 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/pareto.h"
 #include "core/spec.h"
 #include "reports/csv.h"
 
 const char mc_bounds_header[] =
     "kind,integrand,estimator,other,n,replicates,seed,variance_bound,baseline_variance,"
-    "baseline_replicates,kurtosis,other_kurtosis";
+    "baseline_replicates,kurtosis,other_kurtosis,tail_class,pareto_k";
 
-enum { BOUNDS_COLUMNS = 12 };
+/* Files from before the tail columns have the first 12 and read as light. */
+enum { BOUNDS_COLUMNS = 14, BOUNDS_COLUMNS_WITHOUT_TAIL = 12 };
 
 static char *dup_string(const char *s)
 {
@@ -47,6 +49,7 @@ typedef struct bounds_reader {
     const char *path;
     const char *p;
     int line, col;
+    size_t columns; /* the header's */
 } bounds_reader;
 
 typedef struct record {
@@ -165,7 +168,8 @@ static mc_status field_error(const bounds_reader *r, const record *rec, size_t i
 {
     static const char *const names[BOUNDS_COLUMNS] = {
         "kind", "integrand", "estimator", "other", "n", "replicates", "seed", "variance_bound",
-        "baseline_variance", "baseline_replicates", "kurtosis", "other_kurtosis"};
+        "baseline_variance", "baseline_replicates", "kurtosis", "other_kurtosis", "tail_class",
+        "pareto_k"};
     return mc_error_set(err, MC_EUSAGE, "%s:%d:%d: %s: %s ('%s')", r->path, rec->line,
                         rec->cols[i], names[i], what, rec->fields[i]);
 }
@@ -197,12 +201,13 @@ static mc_status parse_bound(const bounds_reader *r, const record *rec, mc_bound
                              mc_error *err)
 {
     char *const *f = rec->fields;
-    *b = (mc_bound){.line = rec->line, .variance_bound = NAN, .baseline_variance = NAN};
+    *b = (mc_bound){.line = rec->line, .variance_bound = NAN, .baseline_variance = NAN,
+                    .tail_class = MC_TAIL_LIGHT, .pareto_k = NAN};
     for (size_t i = 0; i < 3 && i + 1 < rec->count; i++)
         b->column[i] = rec->cols[i + 1];
-    if (rec->count != BOUNDS_COLUMNS)
-        return mc_error_set(err, MC_EUSAGE, "%s:%d:%d: %zu fields, the header has %d", r->path,
-                            rec->line, rec->cols[rec->count - 1], rec->count, BOUNDS_COLUMNS);
+    if (rec->count != r->columns)
+        return mc_error_set(err, MC_EUSAGE, "%s:%d:%d: %zu fields, the header has %zu", r->path,
+                            rec->line, rec->cols[rec->count - 1], rec->count, r->columns);
     if (!strcmp(f[0], "variance"))
         b->kind = MC_BOUND_VARIANCE;
     else if (!strcmp(f[0], "ordering"))
@@ -250,6 +255,24 @@ static mc_status parse_bound(const bounds_reader *r, const record *rec, mc_bound
         return field_error(r, rec, 10, err, "must be empty or a number >= -2");
     if (!parse_optional_real(f[11], 0.0, &b->other_kurtosis) || b->other_kurtosis < -2.0)
         return field_error(r, rec, 11, err, "must be empty or a number >= -2");
+    if (rec->count == BOUNDS_COLUMNS) {
+        bool variance = b->kind == MC_BOUND_VARIANCE;
+        int c = -1;
+        for (int k = MC_TAIL_LIGHT; k <= MC_TAIL_INFINITE; k++)
+            if (!strcmp(f[12], mc_tail_class_name((mc_tail_class)k)))
+                c = k;
+        if (*f[12] && (c < 0 || !variance))
+            return field_error(r, rec, 12, err,
+                               variance ? "must be empty, 'light', 'heavy' or 'infinite'"
+                                        : "must be empty on an ordering row");
+        b->tail_class = c < 0 ? MC_TAIL_LIGHT : (mc_tail_class)c;
+        if (*f[13] && (!variance || !mc_parse_real(f[13], &b->pareto_k)))
+            return field_error(r, rec, 13, err,
+                               variance ? "must be empty or a finite number"
+                                        : "must be empty on an ordering row");
+        if (b->tail_class != MC_TAIL_LIGHT && !isfinite(b->pareto_k))
+            return field_error(r, rec, 13, err, "a heavy or infinite tail needs its k-hat");
+    }
     b->integrand = dup_string(f[1]);
     b->estimator = dup_string(f[2]);
     b->other = b->kind == MC_BOUND_ORDERING ? dup_string(f[3]) : NULL;
@@ -317,7 +340,9 @@ mc_status mc_bounds_read(const char *path, mc_bounds *out, mc_error *err)
     if (!s) {
         /* The header, field by field, so the message points at the first difference. */
         const char *expect = mc_bounds_header;
-        for (size_t i = 0; i < BOUNDS_COLUMNS && !s; i++) {
+        r.columns = rec.count == BOUNDS_COLUMNS_WITHOUT_TAIL ? BOUNDS_COLUMNS_WITHOUT_TAIL
+                                                              : BOUNDS_COLUMNS;
+        for (size_t i = 0; i < r.columns && !s; i++) {
             size_t len = strcspn(expect, ",");
             if (i >= rec.count || strlen(rec.fields[i]) != len ||
                 strncmp(rec.fields[i], expect, len))
@@ -325,7 +350,7 @@ mc_status mc_bounds_read(const char *path, mc_bounds *out, mc_error *err)
                                  rec.line, i < rec.count ? rec.cols[i] : 1, mc_bounds_header);
             expect += len + (expect[len] == ',');
         }
-        if (!s && rec.count != BOUNDS_COLUMNS)
+        if (!s && rec.count != r.columns)
             s = mc_error_set(err, MC_EUSAGE, "%s:%d:%d: the header must be '%s'", path, rec.line,
                              rec.cols[rec.count - 1], mc_bounds_header);
     }
@@ -413,6 +438,14 @@ mc_status mc_bounds_write(const char *path, const mc_bounds *b, const char *comm
         fputc(',', f);
         if (x->kind == MC_BOUND_ORDERING)
             put_real(f, x->other_kurtosis);
+        fputc(',', f);
+        if (x->kind == MC_BOUND_VARIANCE) {
+            fputs(mc_tail_class_name(x->tail_class), f);
+            fputc(',', f);
+            put_real(f, x->pareto_k);
+        } else {
+            fputc(',', f);
+        }
         fputc('\n', f);
     }
     return mc_atomic_commit(f, tmp, path, err);

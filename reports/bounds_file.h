@@ -6,7 +6,8 @@
  * decimals; lines that start with `#` are comments. The header row is
  *
  *   kind,integrand,estimator,other,n,replicates,seed,variance_bound,
- *   baseline_variance,baseline_replicates,kurtosis,other_kurtosis
+ *   baseline_variance,baseline_replicates,kurtosis,other_kurtosis,tail_class,
+ *   pareto_k
  *
  * kind = variance: the variance of one estimate of `estimator` on `integrand`
  *   from n inner evaluations is at most variance_bound. Also tested on the same
@@ -18,7 +19,11 @@
  * baseline_replicates record where a bound came from (empty when written by
  * hand); kurtosis (and other_kurtosis, for the ordering's `other`) is the
  * excess kurtosis of the estimates at this n, measured on the baseline (empty
- * means 0, normal estimates). Specs are canonical, as sweep.csv writes them.
+ * means 0, normal estimates). tail_class (light, heavy, infinite; core/pareto.h)
+ * and pareto_k are the baseline cell's tail class and k-hat on variance rows:
+ * they choose the test (reports/check.c); empty means light, and a file with
+ * the first 12 columns only reads as all light. Specs are canonical, as
+ * sweep.csv writes them.
  * A cell with zero variance (to rounding) is bounded by rounding's floor,
  * (1e-13 |I|)^2, and its bias must stay below MC_ZERO_BIAS |I|. */
 #ifndef MC_BOUNDS_FILE_H
@@ -28,6 +33,7 @@
 #include <stdint.h>
 
 #include "core/error.h"
+#include "core/pareto.h"
 
 extern const char mc_bounds_header[];
 
@@ -42,6 +48,8 @@ typedef struct mc_bound {
     double baseline_variance;     /* NaN when not given */
     uint64_t baseline_replicates; /* 0 when not given */
     double kurtosis, other_kurtosis; /* excess, clamped at 0 when used */
+    mc_tail_class tail_class;     /* the baseline's (variance rows); light when not given */
+    double pareto_k;              /* the baseline's k-hat; NaN when not given */
     int line;                     /* in the bounds file; 0 when built in memory */
     int column[3];                /* of the integrand, estimator and other fields */
 } mc_bound;

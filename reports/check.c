@@ -2,7 +2,10 @@
  *
  * Statistical design.
  *
- * Tests per bound. Each replicate estimate Y_j is a mean of n samples, so for
+ * Tests per bound, by the baseline cell's tail class (core/pareto.h: k-hat of
+ * the generalized Pareto fit to the cell's largest |f/p|). For the light class
+ * (k-hat < 1/4, a finite fourth moment) S^2 is tested as follows.
+ * Each replicate estimate Y_j is a mean of n samples, so for
  * moderate n it is close to normal and S^2 of M replicates is close to
  * sigma^2 chi2_{M-1} / (M-1). Heavy-tailed estimates spread S^2 further:
  * Var(S^2) = sigma^4 (2 / (M-1) + kappa / M), kappa the excess kurtosis of Y.
@@ -12,15 +15,25 @@
  * not given, which gives nu = M - 1, the exact normal theory).
  *  - variance: H0 sigma^2 <= bound. T = nu S^2 / bound fails when
  *    T > chi2_{1-a}(nu) (one-sided: only a variance above the bound fails).
- *  - bias (variance rows with a reference): t = bias / bias_stderr with M - 1
- *    degrees of freedom fails when |t| > t_{1-a/2}(M - 1).
+ *  - bias (light variance rows with a reference): t = bias / bias_stderr fails
+ *    when |t| > t_{1-a/2}(nu), nu = M - 1, or Welch and Satterthwaite's
+ *    (bias_dof) when the reference has its own standard error.
+ *  - heavy and infinite classes: S^2 has no finite variance (heavy) or
+ *    estimates nothing (infinite), and no chi-square or moment-matched law
+ *    holds for it at M = 64: over 692 seeds of inverse-power:p=0.4 the S^2
+ *    test alarmed at 2.3% for a stated 1%. These rows are gated on their tail
+ *    instead (tail_test): k-hat must not grow beyond the baseline's by more
+ *    than its standard error allows. The tail test does not see a change of
+ *    scale, so its power against a 2x variance with an unchanged shape is its
+ *    false-alarm rate; it sees a tail that got heavier. Their bias is not
+ *    tested (bias_tested).
  *  - ordering "A <= B": F = S_A^2 / S_B^2 fails when F > F_{1-a}(nu_A, nu_B).
  *    At equality the false-alarm rate is a; when A is truly better, less.
  *  - nonfinite == 0 for every cell named. This one is not statistical: a NaN
  *    is a bug, so it fails at once and is not rescued by a re-run.
  *
  * The family. The m statistical tests of one check (one per variance row, one
- * per variance row whose row has a reference, one per ordering) share a
+ * per light variance row whose row has a reference, one per ordering) share a
  * family-wise false-alarm rate alpha (MC_CHECK_ALPHA = 0.01 unless --alpha) by
  * Sidak's correction: each test is at level s = 1 - (1 - alpha)^(1/m), so that
  * on an unchanged build with exact bounds P(any test fails) = alpha when the
@@ -62,24 +75,26 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/pareto.h"
 #include "core/spec.h"
 #include "core/stats.h"
 #include "reports/analysis.h"
 
+/* An ordering needs two variances the F-test can trust. */
 static bool baseline_usable(const mc_row *row)
 {
     return isfinite(row->variance) && row->variance > 0.0 && !mc_row_zero_variance(row) &&
-           !row->variance_unreliable;
+           !row->variance_unreliable && mc_tail_class_of(row->pareto_k) == MC_TAIL_LIGHT;
 }
 
 static double finite_or_zero(double x) { return isfinite(x) ? x : 0.0; }
 
 mc_status mc_bounds_from_rows(const mc_row *rows, size_t count, const mc_bounds_options *opt,
-                              mc_bounds *out, size_t *skipped, mc_error *err)
+                              mc_bounds *out, size_t classes[3], mc_error *err)
 {
     *out = (mc_bounds){0};
-    if (skipped)
-        *skipped = 0;
+    if (classes)
+        classes[0] = classes[1] = classes[2] = 0;
     if (!(opt->headroom > 0.0) || !isfinite(opt->headroom))
         return mc_error_set(err, MC_EUSAGE, "the headroom must be a finite number > 0");
     if (opt->replicates < 2)
@@ -88,11 +103,17 @@ mc_status mc_bounds_from_rows(const mc_row *rows, size_t count, const mc_bounds_
     for (size_t i = 0; i < count && !s; i++) {
         const mc_row *row = &rows[i];
         bool zero = mc_row_zero_variance(row);
-        if (!zero && !baseline_usable(row)) {
-            if (skipped)
-                (*skipped)++;
-            continue;
+        if (!zero && !(isfinite(row->variance) && row->variance > 0.0)) {
+            s = mc_error_set(err, MC_EUSAGE,
+                             "%s on %s at n = %llu: the baseline's variance is %g (nonfinite "
+                             "samples: %llu); every row needs a bound, so fix the cell first",
+                             row->estimator, row->integrand, (unsigned long long)row->n,
+                             row->variance, (unsigned long long)row->nonfinite);
+            break;
         }
+        mc_tail_class tail = zero ? MC_TAIL_LIGHT : mc_tail_class_of(row->pareto_k);
+        if (classes)
+            classes[tail]++;
         /* A zero-variance cell must stay one: its bound is rounding's floor. */
         double scale = isfinite(row->reference) && row->reference != 0.0 ? fabs(row->reference)
                                                                          : fabs(row->mean);
@@ -103,7 +124,8 @@ mc_status mc_bounds_from_rows(const mc_row *rows, size_t count, const mc_bounds_
                       .variance_bound = zero ? floor * floor : opt->headroom * row->variance,
                       .baseline_variance = row->variance, .baseline_replicates = row->replicates,
                       .kurtosis = zero ? 0.0 : finite_or_zero(row->kurtosis),
-                      .other_kurtosis = NAN};
+                      .other_kurtosis = NAN, .tail_class = tail,
+                      .pareto_k = zero ? NAN : row->pareto_k};
         s = mc_bounds_add(out, &b, err);
     }
     for (size_t i = 0; i < count && opt->orderings && !s; i++) {
@@ -121,7 +143,8 @@ mc_status mc_bounds_from_rows(const mc_row *rows, size_t count, const mc_bounds_
                               .replicates = opt->replicates, .seed = opt->seed,
                               .variance_bound = NAN, .baseline_variance = NAN,
                               .kurtosis = finite_or_zero(a->kurtosis),
-                              .other_kurtosis = finite_or_zero(u->kurtosis)};
+                              .other_kurtosis = finite_or_zero(u->kurtosis),
+                              .tail_class = MC_TAIL_LIGHT, .pareto_k = NAN};
                 s = mc_bounds_add(out, &b, err);
             }
             break;
@@ -161,12 +184,53 @@ static bool has_exact_bias_test(const mc_row *row)
     return row && mc_row_zero_variance(row) && isfinite(row->reference);
 }
 
+/* The bias t-test applies to light-tailed cells only. With an infinite
+ * variance it has no meaning; with a heavy tail (inverse-power:p=0.4, 400
+ * seeds, tests/test_gate.c) it failed 6 of 1200 times at a per-test level of
+ * 0.17%, three times its level, the right-skewed replicates making large
+ * negative t too common. */
+static bool bias_tested(const mc_bound *b, const mc_row *row)
+{
+    return b->tail_class == MC_TAIL_LIGHT && has_bias_test(row);
+}
+
 /* The statistical tests a bound contributes, given its row. */
 static size_t tests_of(const mc_bound *b, const mc_row *row)
 {
     if (b->kind == MC_BOUND_ORDERING)
         return 1;
-    return 1 + has_bias_test(row);
+    return 1 + bias_tested(b, row);
+}
+
+/* Degrees of freedom of t = bias / sqrt(S^2 / M + se_ref^2) by Welch and
+ * Satterthwaite: nu = (S^2/M + se_ref^2)^2 / ((S^2/M)^2 / (M - 1) + se_ref^4 /
+ * nu_ref), with nu_ref infinite (a reference comes from far more samples than
+ * a cell, and its own error is close to normal). M - 1 without a reference
+ * error. */
+static double bias_dof(const mc_row *row)
+{
+    double m = (double)row->replicates, a = row->variance / m;
+    double total = row->bias_stderr * row->bias_stderr;
+    if (!(total > a) || !(a > 0.0))
+        return m - 1.0;
+    return (m - 1.0) * (total / a) * (total / a);
+}
+
+/* The tail test of a heavy or infinite row: H0 the tail is no heavier than the
+ * baseline's, k <= k_b. z = (k-hat - k_b) / sqrt(se^2 + se_b^2), se from
+ * mc_pareto_k_stderr at the run's and the baseline's sample counts, fails when
+ * z > z_{1-a} (one-sided). No fit (NaN: no tail left) passes. */
+static void tail_test(const mc_bound *b, const mc_row *row, double level, mc_test *t)
+{
+    double se = mc_pareto_k_stderr(b->pareto_k, row->n * row->replicates);
+    double se_b = b->baseline_replicates
+                      ? mc_pareto_k_stderr(b->pareto_k, row->n * b->baseline_replicates)
+                      : 0.0;
+    t->done = true;
+    t->statistic = (row->pareto_k - b->pareto_k) / sqrt(se * se + se_b * se_b);
+    t->critical = mc_normal_quantile(1.0 - level);
+    t->p = isnan(t->statistic) ? 1.0 : 0.5 * erfc(t->statistic / sqrt(2.0));
+    t->fail = t->statistic > t->critical;
 }
 
 /* Judge one bound on one run's rows (row: the estimator's; other: the
@@ -185,19 +249,24 @@ static void judge(const mc_bound *b, const mc_row *row, const mc_row *other, dou
     fig->bias = row->bias;
     fig->bias_stderr = row->bias_stderr;
     fig->nonfinite = row->nonfinite;
+    fig->pareto_k = row->pareto_k;
     if (b->kind == MC_BOUND_VARIANCE) {
         mc_test *t = &fig->variance_test;
-        t->done = true;
-        t->dof1 = matched_dof(row->replicates, b->kurtosis);
-        t->statistic = t->dof1 * row->variance / b->variance_bound;
-        t->critical = mc_chi2_quantile(1.0 - level, t->dof1);
-        t->p = mc_chi2_upper(t->statistic, t->dof1);
-        /* A NaN variance is no evidence that the bound holds. */
-        t->fail = !(t->statistic <= t->critical);
-        if (has_bias_test(row)) {
+        if (b->tail_class == MC_TAIL_LIGHT) {
+            t->done = true;
+            t->dof1 = matched_dof(row->replicates, b->kurtosis);
+            t->statistic = t->dof1 * row->variance / b->variance_bound;
+            t->critical = mc_chi2_quantile(1.0 - level, t->dof1);
+            t->p = mc_chi2_upper(t->statistic, t->dof1);
+            /* A NaN variance is no evidence that the bound holds. */
+            t->fail = !(t->statistic <= t->critical);
+        } else {
+            tail_test(b, row, level, t);
+        }
+        if (bias_tested(b, row)) {
             mc_test *u = &fig->bias_test;
             u->done = true;
-            u->dof1 = (double)row->replicates - 1.0;
+            u->dof1 = bias_dof(row);
             u->statistic = row->bias_t;
             u->critical = mc_student_t_quantile(1.0 - level / 2.0, u->dof1);
             u->p = mc_student_t_two_sided(row->bias_t, u->dof1);
@@ -425,23 +494,34 @@ void mc_check_result_free(mc_check_result *r)
 static void print_run(FILE *out, const mc_bound *b, const mc_run_figures *f, const char *label)
 {
     fprintf(out, "  %s:", label);
-    if (b->kind == MC_BOUND_VARIANCE) {
+    if (b->kind == MC_BOUND_VARIANCE && b->tail_class != MC_TAIL_LIGHT) {
+        const mc_test *t = &f->variance_test;
+        fprintf(out, " M = %llu, %s tail: k-hat = %.4g against the baseline's %.4g: z = %.4g "
+                     "%s critical %.4g, p = %.3g (S^2 = %.6g, not tested)",
+                (unsigned long long)f->replicates, mc_tail_class_name(b->tail_class),
+                f->pareto_k, b->pareto_k, t->statistic, t->fail ? ">" : "<=", t->critical, t->p,
+                f->variance);
+    } else if (b->kind == MC_BOUND_VARIANCE) {
         const mc_test *t = &f->variance_test;
         fprintf(out, " M = %llu, S^2 = %.6g, bound %.6g (ratio %.3g): T = %.4g %s chi2 "
                      "critical %.4g (dof %.3g), p = %.3g",
                 (unsigned long long)f->replicates, f->variance, b->variance_bound,
                 f->variance / b->variance_bound, t->statistic, t->fail ? ">" : "<=", t->critical,
                 t->dof1, t->p);
+    }
+    if (b->kind == MC_BOUND_VARIANCE) {
         if (f->bias_test.done && f->bias_test.dof1 == 0.0)
             fprintf(out, "; zero variance: bias = %.17g - %.17g, relative %.3g %s %.3g",
                     f->mean, f->reference, f->bias_test.statistic,
                     f->bias_test.fail ? ">" : "<=", f->bias_test.critical);
         else if (f->bias_test.done)
             fprintf(out, "; bias = %.6g - %.6g = %.4g (stderr %.4g): |t| = %.3g %s %.3g "
-                         "(dof %.0f), p = %.3g",
+                         "(dof %.4g), p = %.3g",
                     f->mean, f->reference, f->bias, f->bias_stderr,
                     fabs(f->bias_test.statistic), f->bias_test.fail ? ">" : "<=",
                     f->bias_test.critical, f->bias_test.dof1, f->bias_test.p);
+        else if (b->tail_class != MC_TAIL_LIGHT)
+            fprintf(out, "; bias not tested (%s tail)", mc_tail_class_name(b->tail_class));
         else
             fprintf(out, "; bias not tested (no reference)");
     } else {

@@ -25,12 +25,13 @@ typedef struct mc_bounds_options {
     double ordering_ratio;
 } mc_bounds_options;
 
-/* Bounds from a baseline sweep: one variance bound per row with a finite
- * variance (zero-variance rows get rounding's floor; rows whose variance
- * diagnostic fired, or whose variance is NaN, are skipped and counted in
- * *skipped, which may be NULL). Caller frees out. */
+/* Bounds from a baseline sweep: one variance bound per row, with the row's
+ * tail class and k-hat (zero-variance rows get rounding's floor); classes (may
+ * be NULL) counts the rows of each mc_tail_class. A row whose variance is NaN
+ * (nonfinite samples, or M < 2) is an error: no bound could be honest. Caller
+ * frees out. */
 mc_status mc_bounds_from_rows(const mc_row *rows, size_t count, const mc_bounds_options *opt,
-                              mc_bounds *out, size_t *skipped, mc_error *err);
+                              mc_bounds *out, size_t classes[3], mc_error *err);
 
 /* One test's outcome on one run. */
 typedef struct mc_test {
@@ -46,7 +47,7 @@ typedef struct mc_test {
 typedef struct mc_run_figures {
     bool present;       /* the rows exist (sweep mode) */
     uint64_t replicates, other_replicates;
-    double variance, other_variance, mean, reference, bias, bias_stderr;
+    double variance, other_variance, mean, reference, bias, bias_stderr, pareto_k;
     uint64_t nonfinite, other_nonfinite;
     mc_test variance_test, bias_test, order_test;
 } mc_run_figures;

@@ -15,7 +15,10 @@ const char mc_csv_header[] =
     "integrand,estimator,dim,n,replicates,seed,reference,mean,bias,bias_stderr,bias_t,"
     "variance,variance_lo,variance_hi,per_sample_variance,rmse,rel_rmse,ns_per_sample,"
     "efficiency,time_to_1pct_s,nonfinite,threads,"
-    "kurtosis,max_weight,variance_unreliable,rays_camera,rays_shadow,rays_brdf";
+    "kurtosis,max_weight,variance_unreliable,rays_camera,rays_shadow,rays_brdf,pareto_k";
+
+/* Files written before the last column existed read with pareto_k = NaN. */
+static const char last_column[] = ",pareto_k";
 
 void mc_row_free(mc_row *row)
 {
@@ -67,9 +70,11 @@ void mc_csv_write_row(FILE *f, const mc_row *r)
     fprintf(f, ",%llu,%d", (unsigned long long)r->nonfinite, r->threads);
     write_real(f, r->kurtosis);
     write_real(f, r->max_weight);
-    fprintf(f, ",%d,%llu,%llu,%llu\n", r->variance_unreliable ? 1 : 0,
+    fprintf(f, ",%d,%llu,%llu,%llu", r->variance_unreliable ? 1 : 0,
             (unsigned long long)r->rays_camera, (unsigned long long)r->rays_shadow,
             (unsigned long long)r->rays_brdf);
+    write_real(f, r->pareto_k);
+    fputc('\n', f);
 }
 
 FILE *mc_atomic_open(const char *path, char **tmp_path, mc_error *err)
@@ -244,7 +249,7 @@ static bool parse_u64_field(const char *s, uint64_t *out)
     return true;
 }
 
-enum { CSV_COLUMNS = 28 };
+enum { CSV_COLUMNS = 29 };
 
 mc_status mc_csv_read(const char *path, mc_row **rows_out, size_t *count_out, mc_error *err)
 {
@@ -284,6 +289,11 @@ mc_status mc_csv_parse(const char *path, const char *text, size_t len, mc_row **
                             col);
     }
     size_t header_len = strlen(mc_csv_header);
+    int columns = CSV_COLUMNS;
+    if (strncmp(text, mc_csv_header, header_len) != 0 || !strchr("\r\n", text[header_len])) {
+        header_len -= strlen(last_column);
+        columns--;
+    }
     if (strncmp(text, mc_csv_header, header_len) != 0 ||
         !strchr("\r\n", text[header_len])) { /* strchr matches the final NUL too */
         size_t col = 0;
@@ -303,14 +313,14 @@ mc_status mc_csv_parse(const char *path, const char *text, size_t len, mc_row **
     size_t count = 0, rows_cap = 0;
     mc_status status = MC_OK;
     while (*r.p && !status) {
-        mc_row row = {0};
+        mc_row row = {.pareto_k = NAN};
         int line = r.line;
         bool eol = false;
-        for (int c = 0; c < CSV_COLUMNS && !status; c++) {
+        for (int c = 0; c < columns && !status; c++) {
             int col = r.col;
             if (eol) {
                 status = mc_error_set(err, MC_EUSAGE, "%s:%d:%d: %d fields; a row has %d",
-                                      path, line, col, c, CSV_COLUMNS);
+                                      path, line, col, c, columns);
                 break;
             }
             char *field = NULL;
@@ -342,7 +352,7 @@ mc_status mc_csv_parse(const char *path, const char *text, size_t len, mc_row **
                                  [15] = &row.rmse, [16] = &row.rel_rmse,
                                  [17] = &row.ns_per_sample, [18] = &row.efficiency,
                                  [19] = &row.time_to_1pct_s, [22] = &row.kurtosis,
-                                 [23] = &row.max_weight};
+                                 [23] = &row.max_weight, [28] = &row.pareto_k};
                 *dst[c] = x;
             }
             }
@@ -358,7 +368,7 @@ mc_status mc_csv_parse(const char *path, const char *text, size_t len, mc_row **
         }
         if (!status && !eol)
             status = mc_error_set(err, MC_EUSAGE, "%s:%d:%d: more than %d fields", path, line,
-                                  r.col, CSV_COLUMNS);
+                                  r.col, columns);
         if (status) {
             mc_row_free(&row);
             break;

@@ -234,6 +234,8 @@ static void series_flags(mc_strbuf *md, const mc_analysis *a, size_t s, bool dra
         FLAG("**%llu nonfinite** samples", (unsigned long long)se->nonfinite);
     if (se->slope_off)
         FLAG("**slope off theory**");
+    if (se->slope_too_few)
+        FLAG("slope: too few points (%zu) to test against theory", se->fit.points);
     if (se->unreliable_rows)
         FLAG("heavy tails: variance unreliable in %zu rows", se->unreliable_rows);
     if (se->zero_rows)

@@ -37,6 +37,8 @@ typedef struct mc_row {
     double max_weight;     /* largest |Y_j - mean| / sum |Y_i - mean|, in [0, 1] */
     bool variance_unreliable; /* the variance diagnostic fired (README: "Diagnostics") */
     uint64_t rays_camera, rays_shadow, rays_brdf;
+    double pareto_k;       /* generalized Pareto shape of the largest |f/p| of the cell
+                              (core/pareto.h); NaN when not fitted */
 } mc_row;
 
 void mc_row_free(mc_row *row);

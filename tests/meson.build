@@ -3,6 +3,7 @@
 test_env = ['MCVAR=' + mcvar_exe.full_path()]
 test('core', executable('test_core', 'test_core.c', dependencies: mcvar_dep))
 test('pareto', executable('test_pareto', 'test_pareto.c', dependencies: mcvar_dep))
+test('gate', executable('test_gate', 'test_gate.c', dependencies: mcvar_dep), timeout: 300)
 test('estimators', executable('test_estimators', 'test_estimators.c', dependencies: mcvar_dep),
   timeout: 600)
 csv_untimed = executable('csv_untimed', 'csv_untimed.c', dependencies: mcvar_dep)

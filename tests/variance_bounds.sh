@@ -43,7 +43,7 @@ else
   failed=$((failed + 1))
 fi
 grep -v "^#" "$bounds" | head -n 1 >"$tmp/unknown.csv"
-echo 'variance,nope:k=2,uniform,,64,64,1,1,,,,' >>"$tmp/unknown.csv"
+echo 'variance,nope:k=2,uniform,,64,64,1,1,,,,,,' >>"$tmp/unknown.csv"
 "$MCVAR" check --bounds "$tmp/unknown.csv" >/dev/null 2>"$tmp/unknown.err"
 rc=$?
 line=$(grep -c . "$tmp/unknown.csv")

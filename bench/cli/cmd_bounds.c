@@ -1,16 +1,18 @@
 /* cmd_bounds.c: `mcvar bounds SWEEP.csv --headroom X -o FILE [-m M] [-s SEED]
  * [--orderings] [--ordering-ratio R]`: CI bounds from a large-M baseline sweep.
  *
- * Each row of the baseline becomes variance_bound = X * its variance (rows with
- * zero variance, or whose variance diagnostic fired, are skipped and counted);
+ * Each row of the baseline becomes variance_bound = X * its variance (rounding's
+ * floor for zero variance), with its tail class and k-hat, which choose the
+ * test `mcvar check` applies (reports/check.c);
  * -m and -s set the replicates and seed `mcvar check` runs without a sweep
  * (default 64 and 1, the sweep's defaults). --orderings also states, for every
  * estimator whose baseline variance is at most R (default 1/2) of uniform's on
  * the same integrand and n, that its variance stays at most uniform's.
  *
  * The headroom must cover the baseline's own error: reports/check.c derives
- * X >= 1 + 3 sqrt(2 / (M_b - 1) + kurtosis / M_b); rows for which X is smaller
- * are counted in a warning. */
+ * X >= 1 + 3 sqrt(2 / (M_b - 1) + kurtosis / M_b); light-tailed rows for which
+ * X is smaller are counted in a warning (the other classes are gated on their
+ * tail, not on the headroom). */
 #include "bench/cli/commands.h"
 
 #include <math.h>
@@ -92,11 +94,11 @@ int mc_cmd_bounds(int argc, char **argv)
 
     mc_error err = {{0}};
     mc_row *rows = NULL;
-    size_t count = 0, skipped = 0;
+    size_t count = 0, classes[3] = {0};
     mc_bounds bounds = {0};
     mc_status s = mc_csv_read(sweep_path, &rows, &count, &err);
     if (!s)
-        s = mc_bounds_from_rows(rows, count, &opt, &bounds, &skipped, &err);
+        s = mc_bounds_from_rows(rows, count, &opt, &bounds, classes, &err);
     size_t variance_rows = 0, thin = 0;
     double needed = 1.0;
     for (size_t i = 0; i < bounds.count; i++) {
@@ -104,13 +106,15 @@ int mc_cmd_bounds(int argc, char **argv)
         if (b->kind != MC_BOUND_VARIANCE)
             continue;
         variance_rows++;
+        if (b->tail_class != MC_TAIL_LIGHT)
+            continue;
         double mb = (double)b->baseline_replicates, k = b->kurtosis > 0.0 ? b->kurtosis : 0.0;
         double want = 1.0 + 3.0 * sqrt(2.0 / (mb - 1.0) + k / mb);
         thin += opt.headroom < want;
         needed = fmax(needed, want);
     }
     if (!s && variance_rows == 0)
-        s = mc_error_set(&err, MC_EUSAGE, "%s: no row with a usable variance", sweep_path);
+        s = mc_error_set(&err, MC_EUSAGE, "%s: no rows", sweep_path);
     if (!s) {
         mc_strbuf comment = {0};
         mc_strbuf_printf(&comment,
@@ -143,9 +147,10 @@ int mc_cmd_bounds(int argc, char **argv)
     if (s) {
         fprintf(stderr, "mcvar bounds: %s\n", err.msg);
     } else {
-        printf("mcvar bounds: wrote %s: %zu variance bounds, %zu orderings; %zu baseline rows "
-               "skipped (zero or unreliable variance)\n",
-               out_path, variance_rows, bounds.count - variance_rows, skipped);
+        printf("mcvar bounds: wrote %s: %zu variance bounds (tail classes: %zu light, %zu "
+               "heavy, %zu infinite), %zu orderings\n",
+               out_path, variance_rows, classes[MC_TAIL_LIGHT], classes[MC_TAIL_HEAVY],
+               classes[MC_TAIL_INFINITE], bounds.count - variance_rows);
         if (thin)
             fprintf(stderr, "mcvar bounds: warning: for %zu bounds the headroom %g is below "
                             "1 + 3 standard errors of the baseline variance (up to %.3g needed): "

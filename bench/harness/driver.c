@@ -17,6 +17,8 @@
 #include <omp.h>
 #endif
 
+#include "core/pareto.h"
+#include "core/rng.h"
 #include "core/stats.h"
 
 static double thread_cpu_seconds(void)
@@ -43,9 +45,13 @@ int mc_cell_threads(const mc_cell_options *opt)
     return opt->threads < (int)opt->replicates ? opt->threads : (int)opt->replicates;
 }
 
-mc_status mc_run_replicates(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
-                            const mc_cell_options *opt, double *out, mc_counters *counters,
-                            double *cpu_seconds, mc_error *err)
+/* The replicates, and the cell's largest |contributions| into tail (NULL: none):
+ * each thread keeps its own and merges it in; the merged values are the
+ * largest of the cell's whatever the schedule. */
+static mc_status run_replicates(const mc_integrand *ig, const mc_estimator *est,
+                                const mc_plan *plan, const mc_cell_options *opt, double *out,
+                                mc_counters *counters, double *cpu_seconds, mc_tail *tail,
+                                mc_error *err)
 {
     char *key = cell_key(ig, plan, opt->n);
     mc_counters total = {0};
@@ -56,14 +62,17 @@ mc_status mc_run_replicates(const mc_integrand *ig, const mc_estimator *est, con
 #pragma omp parallel num_threads(threads) reduction(+ : cpu)
     {
         mc_run run = {0};
+        mc_tail mine = {0};
         run.scratch = mc_scratch_alloc(ig);
-        if (!run.scratch) {
+        if (tail && run.scratch && mc_tail_init(&mine, tail->capacity))
+            run.tail = &mine;
+        if (!run.scratch || (tail && !run.tail)) {
 #pragma omp atomic write
             out_of_memory = true;
         }
 #pragma omp for schedule(dynamic, 1)
         for (long long j = 0; j < m; j++) {
-            if (!run.scratch)
+            if (!run.scratch || (tail && !run.tail))
                 continue;
             /* A fresh block k > 0 shifts the replicate index by k * 2^40. */
             uint64_t index = (uint64_t)j + (opt->seed_block << 40);
@@ -74,7 +83,12 @@ mc_status mc_run_replicates(const mc_integrand *ig, const mc_estimator *est, con
             cpu += thread_cpu_seconds() - t0;
         }
 #pragma omp critical
-        mc_counters_add(&total, &run.counters);
+        {
+            mc_counters_add(&total, &run.counters);
+            if (run.tail)
+                mc_tail_merge(tail, run.tail);
+        }
+        mc_tail_free(&mine);
         mc_scratch_free(run.scratch);
     }
     free(key);
@@ -85,6 +99,13 @@ mc_status mc_run_replicates(const mc_integrand *ig, const mc_estimator *est, con
     if (cpu_seconds)
         *cpu_seconds = cpu;
     return MC_OK;
+}
+
+mc_status mc_run_replicates(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
+                            const mc_cell_options *opt, double *out, mc_counters *counters,
+                            double *cpu_seconds, mc_error *err)
+{
+    return run_replicates(ig, est, plan, opt, out, counters, cpu_seconds, NULL, err);
 }
 
 /* Shape diagnostics of the replicate estimates y[m] about their mean: the
@@ -107,49 +128,66 @@ static void shape_diagnostics(const double *y, size_t m, double mean, double *ku
 }
 
 /* The variance is flagged unreliable when either of two things says that the
- * chi-square interval, which assumes normal replicates, is not to be trusted:
+ * chi-square interval, which assumes roughly normal replicates, is not to be
+ * trusted:
  *
- * - its own relative standard error, estimated from the replicates' kurtosis as
- *   sqrt((kappa - (M-3)/(M-1)) / M) (the large-sample variance of S^2, kappa
- *   the non-excess kurtosis), exceeds 1/2;
- * - or one replicate is an outlier that normal replicates would give with
- *   probability below 1e-3: Grubbs' test (Grubbs 1969), G = max |Y_j - mean| / S
- *   against G_c = ((M-1)/sqrt(M)) sqrt(t^2 / (M - 2 + t^2)), t the upper
- *   1e-3/(2M) quantile of Student's t with M-2 degrees of freedom.
+ * - the tail of the cell's sample contributions: the fit cannot show a finite
+ *   fourth moment, k-hat + z_0.9 se(k-hat) >= 1/4 (mc_pareto_fourth_moment_shown);
+ *   this covers the heavy and infinite tail classes, where apply_tail_class
+ *   also widens or removes the interval;
+ * - or the variance's own relative standard error, estimated from the
+ *   replicates' kurtosis as sqrt((kappa - (M-3)/(M-1)) / M) (the large-sample
+ *   variance of S^2, kappa the non-excess kurtosis), exceeds 1/2.
  *
- * The second rule is there because the first cannot see the cases it is meant
- * for: under infinite variance (x^-p, p >= 1/2) or a proposal with lighter
- * tails than f, the sample kurtosis is itself dominated by a few replicates
- * and stays far below its true (infinite) value. Over 40 seeds of
- * inverse-power at n = 4096 (tests/test_stability.c, cases 15 and 16), the
- * kurtosis rule alone fired on 1 to 24; with the outlier test the flag fires
- * on 40 of 40 at M = 1024 for uniform sampling with p = 0.5, 0.6, 0.75 and for
- * the power proposal with p = 0.75, s = 0.3, and on 31 to 40 at M = 256. It
- * stays off for finite fourth moments (poly:k=2, p = 0.2, bounded weights
- * s > p: 0 of 40). On the default suite at M = 64 it also flags two n = 16
- * cells whose replicates are strongly skewed (corner-peak stratified,
- * broad-narrow by the broad technique), which is true of them too. */
-static bool variance_unreliable(const double *y, size_t m, double mean, double excess_kurtosis)
+ * The tail rule sees what replicate statistics cannot: under infinite variance
+ * or a proposal with lighter tails than f, the sample kurtosis of M = 64
+ * replicates is itself dominated by a few of them and stays far below its
+ * true (infinite) value, while the n M samples hold the tail. An outlier test
+ * on the replicates (Grubbs 1969), which this rule replaces, flagged skewed
+ * but light-tailed cells at large M (broad-narrow by the broad technique,
+ * n = 128, on 2 of 10 seeds at M = 16384) and missed most finite-variance,
+ * infinite-fourth-moment cells (inverse-power:p=0.4, 13% to 29% at M = 64). */
+static bool variance_unreliable(size_t m, double excess_kurtosis, double pareto_k,
+                                uint64_t samples)
 {
+    if (!mc_pareto_fourth_moment_shown(pareto_k, samples))
+        return true;
     if (isnan(excess_kurtosis))
         return false;
     double dm = (double)m;
     double kappa = excess_kurtosis + 3.0;
-    double rel_var = (kappa - (dm - 3.0) / (dm - 1.0)) / dm;
-    if (rel_var > 0.25)
-        return true;
-    if (m < 3)
-        return false;
-    double ss = 0.0, largest = 0.0;
-    for (size_t j = 0; j < m; j++) {
-        double d = y[j] - mean;
-        ss += d * d;
-        largest = fmax(largest, fabs(d));
+    return (kappa - (dm - 3.0) / (dm - 1.0)) / dm > 0.25;
+}
+
+/* What the tail class (core/pareto.h) of the cell's contributions allows:
+ * - light (k < 1/4, or no fit): a finite fourth moment, so the chi-square
+ *   interval's normal theory holds for moderate n;
+ * - heavy (1/4 <= k < 1/2): the variance exists but S^2 has no finite
+ *   variance of its own, and its interval is widened to the bootstrap one
+ *   (mc_bootstrap_variance_interval) where that is wider;
+ * - infinite (k >= 1/2): no variance, so no interval, no efficiency and no
+ *   time to accuracy (all NaN).
+ * Both are flagged (variance_unreliable). The bootstrap is seeded from the
+ * cell (seed_key), never by thread. */
+enum { BOOTSTRAP_RESAMPLES = 2000 };
+
+static void apply_tail_class(mc_row *row, const double *y, size_t m, uint64_t seed_key)
+{
+    switch (mc_tail_class_of(row->pareto_k)) {
+    case MC_TAIL_LIGHT:
+        return;
+    case MC_TAIL_HEAVY: {
+        double lo, hi;
+        mc_bootstrap_variance_interval(y, m, 0.01, BOOTSTRAP_RESAMPLES, seed_key, &lo, &hi);
+        row->variance_lo = fmin(row->variance_lo, lo);
+        row->variance_hi = fmax(row->variance_hi, hi);
+        return;
     }
-    double s = sqrt(ss / (dm - 1.0));
-    double t = mc_student_t_quantile(1.0 - 1e-3 / (2.0 * dm), dm - 2.0);
-    double g_crit = (dm - 1.0) / sqrt(dm) * sqrt(t * t / (dm - 2.0 + t * t));
-    return s > 0 && largest / s > g_crit;
+    case MC_TAIL_INFINITE:
+        row->variance_lo = row->variance_hi = NAN;
+        row->efficiency = row->time_to_1pct_s = NAN;
+        return;
+    }
 }
 
 mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
@@ -162,7 +200,14 @@ mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_
         return mc_error_set(err, MC_EIO, "out of memory");
     mc_counters counters;
     double cpu;
-    mc_status s = mc_run_replicates(ig, est, plan, opt, y, &counters, &cpu, err);
+    mc_tail tail;
+    if (!mc_tail_init(&tail, mc_pareto_tail_length(opt->n * opt->replicates) + 1)) {
+        free(y);
+        return mc_error_set(err, MC_EIO, "out of memory");
+    }
+    mc_status s = run_replicates(ig, est, plan, opt, y, &counters, &cpu, &tail, err);
+    double pareto_k = mc_tail_pareto_k(&tail);
+    mc_tail_free(&tail);
     if (s) {
         free(y);
         return s;
@@ -199,7 +244,11 @@ mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_
     row->nonfinite = counters.nonfinite;
     row->threads = mc_cell_threads(opt);
     shape_diagnostics(y, m, acc.mean, &row->kurtosis, &row->max_weight);
-    row->variance_unreliable = variance_unreliable(y, m, acc.mean, row->kurtosis);
+    row->pareto_k = pareto_k;
+    row->variance_unreliable =
+        variance_unreliable(m, row->kurtosis, pareto_k, opt->n * opt->replicates);
+    uint64_t cell = mc_hash_string(ig->canonical, opt->seed ^ (opt->seed_block << 40));
+    apply_tail_class(row, y, m, mc_hash_string(plan->canonical, cell + opt->n));
     row->rays_camera = counters.rays_camera;
     row->rays_shadow = counters.rays_shadow;
     row->rays_brdf = counters.rays_brdf;

@@ -247,6 +247,7 @@ void mc_render_summary(const mc_render_options *opt, const mc_render_result *r, 
     row->threads = opt->threads;
     row->kurtosis = NAN;
     row->max_weight = NAN;
+    row->pareto_k = NAN;
     row->rays_camera = r->counters.rays_camera;
     row->rays_shadow = r->counters.rays_shadow;
     row->rays_brdf = r->counters.rays_brdf;
