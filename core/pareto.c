@@ -81,11 +81,22 @@ void mc_tail_add_values(mc_tail *t, const double *values, size_t count)
     if (!t)
         return;
     t->seen += count;
-    for (size_t i = 0; i < count; i++) {
+    size_t i = 0;
+    for (; i < count && t->count < t->capacity; i++) {
         double a = fabs(values[i]);
-        /* Once full, almost every value is rejected by this one comparison. */
-        if ((t->count < t->capacity || a > t->heap[0]) && a < INFINITY)
+        if (a < INFINITY)
             keep(t, a);
+    }
+    /* Once full, almost every value is rejected by one comparison with the
+     * smallest kept, held in a register (NaN compares false). */
+    double smallest = t->capacity ? t->heap[0] : INFINITY;
+    for (; i < count; i++) {
+        double a = fabs(values[i]);
+        if (a > smallest && a < INFINITY) {
+            t->heap[0] = a;
+            sift_down(t->heap, t->count, 0);
+            smallest = t->heap[0];
+        }
     }
 }
 

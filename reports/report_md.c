@@ -17,6 +17,7 @@
 #endif
 #include <stdbool.h>
 
+#include "core/pareto.h"
 #include "core/spec.h"
 #include "reports/analysis.h"
 #include "reports/csv.h"
@@ -361,20 +362,26 @@ static void flagged_rows(mc_strbuf *md, const mc_analysis *a)
     mc_strbuf_printf(md, k ? "\n" : "None.\n\n");
 
     mc_strbuf_printf(md, "### Unreliable variance\n\nRows whose variance diagnostic fired "
-                         "(sweep.csv's variance_unreliable: replicate estimates so heavy-tailed, "
-                         "by their kurtosis or by an outlying replicate, that the chi-square "
-                         "interval is not to be trusted). Zero-variance rows, whose spread is "
-                         "rounding, are left out.\n\n");
+                         "(sweep.csv's variance_unreliable: a tail of the sample contributions "
+                         "whose fit k-hat cannot show a finite fourth moment, or replicates "
+                         "whose kurtosis makes the variance's own error above 1/2, so that the "
+                         "chi-square interval is not to be trusted). The tail class is light "
+                         "for k-hat < 1/4, heavy (finite variance, a widened interval) below "
+                         "1/2, infinite (no variance, no efficiency) above. Zero-variance rows, "
+                         "whose spread is rounding, are left out.\n\n");
     k = 0;
     for (size_t i = 0; i < a->row_count; i++) {
         const mc_row *r = &a->rows[i];
         if (!r->variance_unreliable || mc_row_zero_variance(r))
             continue;
         if (k++ == 0)
-            mc_strbuf_printf(md, "| integrand | estimator | n | excess kurtosis | max weight |\n"
-                                 "|---|---|---|---|---|\n");
-        mc_strbuf_printf(md, "| `%s` | `%s` | %llu | %.3g | %.3g |\n", r->integrand, r->estimator,
-                         (unsigned long long)r->n, r->kurtosis, r->max_weight);
+            mc_strbuf_printf(md, "| integrand | estimator | n | k-hat | tail class | "
+                                 "excess kurtosis | max weight |\n"
+                                 "|---|---|---|---|---|---|---|\n");
+        mc_strbuf_printf(md, "| `%s` | `%s` | %llu | %.3g | %s | %.3g | %.3g |\n", r->integrand,
+                         r->estimator, (unsigned long long)r->n, r->pareto_k,
+                         mc_tail_class_name(mc_tail_class_of(r->pareto_k)), r->kurtosis,
+                         r->max_weight);
     }
     mc_strbuf_printf(md, k ? "\n" : "None.\n\n");
 }

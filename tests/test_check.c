@@ -17,6 +17,13 @@
  *    binomial test accepts it. With the bounds set 20% below the true variance
  *    the same count is far above the stated rate and the binomial test rejects
  *    it, so the false-alarm check can fail.
+ *  - Tail classes: a bounds file with the tail columns reads back with its
+ *    classes, one without them reads as light, a heavy row without its k-hat
+ *    is an error; sweep.csv without its last column (pareto_k) reads as NaN.
+ *    A heavy row is judged on its tail: a k-hat 5 standard errors above the
+ *    baseline's fails, the baseline's own passes, S^2 and the bias are not
+ *    tested. A bias test with a reference error takes Welch-Satterthwaite's
+ *    degrees of freedom, (M - 1) (S^2/M + se_ref^2)^2 / (S^2/M)^2.
  * Statistical checks: 2 binomial tests, family-wise 0.01 (Sidak). The rest are
  * deterministic (fixed seeds). */
 #include <math.h>
@@ -26,6 +33,7 @@
 #include <unistd.h>
 
 #include "bench/harness/driver.h"
+#include "core/pareto.h"
 #include "core/stats.h"
 #include "integrands/integrand.h"
 #include "reports/check.h"
@@ -140,6 +148,96 @@ static void input_errors(void)
           b.count, s ? ": " : "", s ? err.msg : "");
     mc_bounds_free(&b);
     mc_bounds_free(&c);
+}
+
+static void tail_classes(void)
+{
+    char body[2048];
+    snprintf(body, sizeof body,
+             "%.*s,tail_class,pareto_k\n"
+             "variance,poly:k=2,uniform,,64,64,1,1e-3,,,,,light,-0.9\n"
+             "variance,inverse-power:p=0.4,uniform,,64,64,1,0.05,0.048,16384,30,,heavy,0.4\n"
+             "ordering,poly:k=2,stratified:technique=uniform,uniform,64,64,1,,,,,,,\n",
+             (int)strlen(header) - 1, header);
+    char *path = tmp_path("tails.csv"), *again = tmp_path("tails-again.csv");
+    write_text(path, body);
+    mc_bounds b = {0}, c = {0};
+    mc_error err = {{0}};
+    mc_status s = mc_bounds_read(path, &b, &err);
+    if (!s)
+        s = mc_bounds_write(again, &b, NULL, &err);
+    if (!s)
+        s = mc_bounds_read(again, &c, &err);
+    check(!s && c.count == 3 && c.items[0].tail_class == MC_TAIL_LIGHT &&
+              c.items[1].tail_class == MC_TAIL_HEAVY && c.items[1].pareto_k == 0.4 &&
+              c.items[2].kind == MC_BOUND_ORDERING,
+          "a bounds file with tail classes reads back with them%s%s", s ? ": " : "",
+          s ? err.msg : "");
+    mc_bounds_free(&c);
+    snprintf(body, sizeof body, "%svariance,poly:k=2,uniform,,64,64,1,1e-3,,,,\n", header);
+    write_text(path, body);
+    s = mc_bounds_read(path, &c, &err);
+    check(!s && c.count == 1 && c.items[0].tail_class == MC_TAIL_LIGHT &&
+              isnan(c.items[0].pareto_k),
+          "a bounds file without the tail columns reads as light");
+    mc_bounds_free(&c);
+    snprintf(body, sizeof body,
+             "%.*s,tail_class,pareto_k\nvariance,poly:k=2,uniform,,64,64,1,1e-3,,,,,heavy,\n",
+             (int)strlen(header) - 1, header);
+    expect_error("heavy-without-k.csv", body, 2, 51);
+
+    /* sweep.csv from before the pareto_k column. */
+    const char *old =
+        "integrand,estimator,dim,n,replicates,seed,reference,mean,bias,bias_stderr,bias_t,"
+        "variance,variance_lo,variance_hi,per_sample_variance,rmse,rel_rmse,ns_per_sample,"
+        "efficiency,time_to_1pct_s,nonfinite,threads,kurtosis,max_weight,variance_unreliable,"
+        "rays_camera,rays_shadow,rays_brdf\n"
+        "poly:k=2,uniform,1,64,64,1,0.3333,0.3334,1e-4,1e-3,0.1,1e-3,8e-4,1.4e-3,0.064,0.03,"
+        "0.09,5,1e6,0.2,0,1,0.1,0.05,0,0,0,0\n";
+    mc_row *rows = NULL;
+    size_t count = 0;
+    s = mc_csv_parse("old.csv", old, strlen(old), &rows, &count, &err);
+    check(!s && count == 1 && isnan(rows[0].pareto_k) && rows[0].variance == 1e-3,
+          "sweep.csv without pareto_k reads, pareto_k NaN%s%s", s ? ": " : "", s ? err.msg : "");
+
+    /* Judging a heavy row on its tail. */
+    if (!s && count == 1) {
+        mc_row row = rows[0];
+        row.integrand = b.items[1].integrand;
+        row.estimator = b.items[1].estimator;
+        row.variance = 1.0; /* far above the bound: not what a heavy row is judged on */
+        double se = hypot(mc_pareto_k_stderr(0.4, 64 * 64), mc_pareto_k_stderr(0.4, 64 * 16384));
+        mc_bounds one = {.items = &b.items[1], .count = 1};
+        mc_check_options opt = {.alpha = 0.01};
+        mc_check_result r;
+        row.pareto_k = 0.4;
+        mc_check_rows(&one, &row, 1, &opt, &r, &err);
+        bool calm = r.failures == 0 && r.tests == 1 && !r.verdicts[0].run[0].bias_test.done;
+        mc_check_result_free(&r);
+        row.pareto_k = 0.4 + 5.0 * se;
+        mc_check_rows(&one, &row, 1, &opt, &r, &err);
+        bool heavier = r.failures == 1 && r.verdicts[0].fail_variance;
+        mc_check_result_free(&r);
+        check(calm && heavier, "a heavy row: S^2 100x its bound and k-hat at the baseline's "
+                               "passes; k-hat 5 standard errors above it (%.3f) fails",
+              row.pareto_k);
+
+        /* Welch-Satterthwaite: S^2 / M = 1e-3 / 64, a reference error of the same size. */
+        mc_row light = rows[0];
+        double a = 1e-3 / 64.0;
+        light.bias_stderr = sqrt(2.0 * a);
+        light.bias_t = light.bias / light.bias_stderr;
+        mc_bounds first = {.items = &b.items[0], .count = 1};
+        mc_check_rows(&first, &light, 1, &opt, &r, &err);
+        double dof = r.verdicts[0].run[0].bias_test.dof1;
+        mc_check_result_free(&r);
+        check(fabs(dof - 63.0 * 4.0) < 1e-9,
+              "bias test with a reference error as large as S^2/M: dof %.6g = 63 x 4", dof);
+    }
+    for (size_t i = 0; i < count; i++)
+        mc_row_free(&rows[i]);
+    free(rows);
+    mc_bounds_free(&b);
 }
 
 /* The rows of every cell the bounds name, from block 0 (what the sweep has). */
@@ -372,6 +470,7 @@ int main(int argc, char **argv)
         return 1;
     }
     input_errors();
+    tail_classes();
     if (argc > 1)
         committed_bounds(argv[1]);
     else

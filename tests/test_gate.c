@@ -44,7 +44,7 @@
 #define UNDER_VALGRIND() 0
 #endif
 
-enum { CELL_N = 3, BASELINE_M = 16384 };
+enum { CELL_N = 3 };
 static const uint64_t ns[CELL_N] = {64, 256, 1024};
 
 typedef struct cell {
@@ -123,7 +123,9 @@ static bool at_least(int k, int n, double p, double level)
 static void test_cell(const cell *c, int trials, double level)
 {
     mc_row base[CELL_N];
-    if (!run_rows(c, BASELINE_M, 7, base))
+    /* Under valgrind a smaller baseline and 20 trials: the rates are printed,
+     * and the binomial tests have little to go on. */
+    if (!run_rows(c, UNDER_VALGRIND() ? 1024 : 16384, 7, base))
         return;
     mc_bounds_options bo = {.headroom = 1.05, .replicates = 64, .seed = 1};
     mc_bounds b;

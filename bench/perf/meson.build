@@ -5,3 +5,4 @@ benchmark('disk-sampling', executable('bench_disk', 'bench_disk.c', dependencies
 benchmark('shadow-rays', executable('bench_shadow_rays', 'bench_shadow_rays.c',
   dependencies: mcvar_dep), timeout: 600)
 benchmark('effect-cost', find_program('effect_cost.sh'), args: [mcvar_exe], timeout: 300)
+benchmark('tail-keeper', executable('bench_tail', 'bench_tail.c', dependencies: mcvar_dep))
