@@ -224,9 +224,12 @@ static mc_status no_memory(mc_error *err) { return mc_error_set(err, MC_EIO, "ou
 /* Bias flags, one per row, at a Sidak level over the rows with a reference.
  * A row with zero variance (to rounding) has no t statistic to speak of: its
  * bias is flagged when it exceeds MC_ZERO_BIAS of |I|, rounding's reach. */
+/* The t-test keeps its level on light-tailed rows only (reports/check.c,
+ * bias_tested, has the measurement). */
 static bool t_testable(const mc_row *row)
 {
-    return isfinite(row->bias_t) && row->replicates >= 2 && !mc_row_zero_variance(row);
+    return isfinite(row->bias_t) && row->replicates >= 2 && !mc_row_zero_variance(row) &&
+           mc_tail_class_of(row->pareto_k) == MC_TAIL_LIGHT;
 }
 
 static void flag_bias(mc_analysis *a)

@@ -1,12 +1,24 @@
 /* check.h: the few lines every test executable shares: count checks, print one
  * line per check, and finish with `N passed, M failed` (exit 0 only if none
- * failed). */
+ * failed); and UNDER_VALGRIND(). */
 #ifndef MC_TEST_CHECK_H
 #define MC_TEST_CHECK_H
 
 #include <stdarg.h>
 #include <stdbool.h>
 #include <stdio.h>
+
+/* Whether the test runs under valgrind (CI's memcheck stage), where the slow
+ * tests scale down; the header comes with Debian's valgrind package. */
+#if defined(__has_include)
+#if __has_include(<valgrind/valgrind.h>)
+#include <valgrind/valgrind.h>
+#define UNDER_VALGRIND() RUNNING_ON_VALGRIND
+#endif
+#endif
+#ifndef UNDER_VALGRIND
+#define UNDER_VALGRIND() 0
+#endif
 
 static int check_passed, check_failed;
 

@@ -34,16 +34,6 @@
 #include "reports/check.h"
 #include "tests/check.h"
 
-#if defined(__has_include)
-#if __has_include(<valgrind/valgrind.h>)
-#include <valgrind/valgrind.h>
-#define UNDER_VALGRIND() RUNNING_ON_VALGRIND
-#endif
-#endif
-#ifndef UNDER_VALGRIND
-#define UNDER_VALGRIND() 0
-#endif
-
 enum { CELL_N = 3 };
 static const uint64_t ns[CELL_N] = {64, 256, 1024};
 

@@ -52,18 +52,6 @@
 #define SANITIZED 0
 #endif
 
-/* Under valgrind (CI's memcheck stage) case 13 is scaled down too; the header
- * comes with Debian's valgrind package. */
-#if defined(__has_include)
-#if __has_include(<valgrind/valgrind.h>)
-#include <valgrind/valgrind.h>
-#define UNDER_VALGRIND() RUNNING_ON_VALGRIND
-#endif
-#endif
-#ifndef UNDER_VALGRIND
-#define UNDER_VALGRIND() 0
-#endif
-
 static const double pi = 3.14159265358979323846;
 static const double one_minus_ulp = 0x1.fffffffffffffp-1; /* 1 - 2^-53, the largest u */
 
