@@ -11,9 +11,9 @@
  *   theta_j = 1 / z_(m) + (1 - sqrt(G / (j - 1/2))) / (3 z_(q)),
  * z_(q) the first quartile, with weights proportional to exp(l(theta_j)):
  * a posterior mean of theta under an empirical prior. Every theta_j is below
- * 1 / z_(m), so each log is defined. Then k = k(theta-hat), sigma =
- * -k / theta-hat, and PSIS's weakly informative prior pulls k toward 1/2 by
- * ten pseudo-observations: k <- (m k + 5) / (m + 10). */
+ * 1 / z_(m), so each log is defined. Then k = k(theta-hat) (the scale would
+ * be -k / theta-hat), and PSIS's weakly informative prior pulls k toward 1/2
+ * by ten pseudo-observations: k <- (m k + 5) / (m + 10). */
 #include "core/pareto.h"
 
 #include <math.h>
@@ -134,11 +134,9 @@ static double k_of(double theta, const double *x, size_t m, double u)
     return sum / (double)m;
 }
 
-/* The fit to the exceedances x_i - u of x[0..m-1], increasing. */
-static double fit_above(const double *x, size_t m, double u, double *sigma)
+/* k-hat of the exceedances x_i - u of x[0..m-1], increasing. */
+static double fit_above(const double *x, size_t m, double u)
 {
-    if (sigma)
-        *sigma = NAN;
     if (m < 5)
         return NAN;
     size_t grid = 30 + (size_t)floor(sqrt((double)m));
@@ -168,14 +166,7 @@ static double fit_above(const double *x, size_t m, double u, double *sigma)
     free(theta);
     double theta_hat = tsum / wsum;
     double k = k_of(theta_hat, x, m, u);
-    if (sigma)
-        *sigma = -k / theta_hat;
     return ((double)m * k + 10.0 * 0.5) / ((double)m + 10.0);
-}
-
-double mc_pareto_fit(const double *z, size_t m, double *sigma)
-{
-    return fit_above(z, m, 0.0, sigma);
 }
 
 double mc_tail_pareto_k(mc_tail *t)
@@ -191,7 +182,7 @@ double mc_tail_pareto_k(mc_tail *t)
     /* Values tied with the threshold are not above it. */
     while (first < t->count && !(v[first] > u))
         first++;
-    return fit_above(v + first, t->count - first, u, NULL);
+    return fit_above(v + first, t->count - first, u);
 }
 
 double mc_pareto_k_stderr(double k, uint64_t samples)

@@ -41,15 +41,12 @@ const double *mc_tail_sort(mc_tail *t);
 /* PSIS's tail length for S draws: ceil(min(S / 5, 3 sqrt(S))). */
 size_t mc_pareto_tail_length(uint64_t samples);
 
-/* k-hat from exceedances z[0..m-1] > 0 in increasing order (m >= 5): the
- * Zhang-Stephens posterior mean of theta with PSIS's weak prior on k,
- * k <- (m k + 10 * 0.5) / (m + 10). sigma (may be NULL) gets the scale. */
-double mc_pareto_fit(const double *z, size_t m, double *sigma);
-
 /* The PSIS diagnostic of a keeper holding at least mc_pareto_tail_length(seen)
- * + 1 values: the threshold is the largest value outside the tail, the tail the
- * values above it. NaN when fewer than 5 values exceed the threshold (too few
- * samples, or a bounded tail whose top values are all equal). Sorts t. */
+ * + 1 values: the threshold u is the largest value outside the tail, the tail
+ * the values above it, and k-hat the Zhang-Stephens fit to their exceedances
+ * over u with PSIS's weak prior, k <- (L k + 10 * 0.5) / (L + 10). NaN when
+ * fewer than 5 values exceed u (too few samples, or a bounded tail whose top
+ * values are all equal). Sorts t. */
 double mc_tail_pareto_k(mc_tail *t);
 
 /* The standard error of k-hat from S samples, (1 + k) / sqrt(L), L the tail

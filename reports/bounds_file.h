@@ -1,6 +1,6 @@
-/* bounds_file.h: the bounds file of the CI variance gate (DESIGN.md, "CI
- * bounds"): its rows in memory, reading and writing. reports/check.h holds
- * the tests that judge a sweep against it.
+/* bounds_file.h: the bounds file of the CI variance gate (README, "CI variance
+ * bounds"): its rows in memory, reading and writing. reports/check.h holds the
+ * tests that judge a sweep against it.
  *
  * The bounds file is CSV (RFC 4180: a spec with a comma is quoted), `.`
  * decimals; lines that start with `#` are comments. The header row is

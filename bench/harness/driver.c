@@ -163,8 +163,12 @@ static bool variance_unreliable(size_t m, double excess_kurtosis, double pareto_
  * - light (k < 1/4, or no fit): a finite fourth moment, so the chi-square
  *   interval's normal theory holds for moderate n;
  * - heavy (1/4 <= k < 1/2): the variance exists but S^2 has no finite
- *   variance of its own, and its interval is widened to the bootstrap one
- *   (mc_bootstrap_variance_interval) where that is wider;
+ *   variance of its own, and its interval is widened to a 99% bootstrap one
+ *   (mc_bootstrap_variance_interval) where that is wider. A nominal 95%
+ *   bootstrap covered the true variance of inverse-power:p=0.4 on 60%, 74%,
+ *   84% of rows at n = 64, 256, 1024 (M = 64, 400 seeds), the 99% one on 75%,
+ *   86%, 92%, the chi-square interval alone on 47%, 62%, 77%: better, and
+ *   still short of 95%, which is why the row is flagged;
  * - infinite (k >= 1/2): no variance, so no interval, no efficiency and no
  *   time to accuracy (all NaN).
  * Both are flagged (variance_unreliable). The bootstrap is seeded from the
