@@ -558,7 +558,10 @@ void mc_check_print(FILE *out, const char *bounds_path, const mc_bounds *b,
                     x->kind == MC_BOUND_ORDERING ? "one of these cells" : "this cell");
             continue;
         }
-        fprintf(out, "%s%s%s%s\n", v->fail_variance ? " variance above its bound" : "",
+        const char *variance_failure = x->tail_class == MC_TAIL_LIGHT
+                                           ? " variance above its bound"
+                                           : " tail heavier than the baseline's";
+        fprintf(out, "%s%s%s%s\n", v->fail_variance ? variance_failure : "",
                 v->fail_bias ? " bias" : "", v->fail_order ? " ordering violated" : "",
                 v->fail_nonfinite ? " nonfinite samples" : "");
         print_run(out, x, &v->run[0], r->double_run ? "first run" : "the sweep's row");
