@@ -8,4 +8,5 @@ lib_sources += files(
   'warp.c',
   'distribution.c',
   'warp_table.c',
+  'pareto.c',
 )

@@ -16,6 +16,7 @@
 #include <stddef.h>
 
 #include "core/error.h"
+#include "core/pareto.h"
 #include "core/rng.h"
 #include "core/spec.h"
 #include "integrands/integrand.h"
@@ -47,6 +48,7 @@ typedef struct mc_run {
      * context in scratch->ctx. mc_run_estimate clears it. */
     bool outer_cached;
     mc_outer_result outer_result;
+    mc_tail *tail;    /* the largest |sample contributions| (core/pareto.h); NULL keeps none */
 } mc_run;
 
 typedef struct mc_estimator mc_estimator;

@@ -269,13 +269,16 @@ static void weighted_sum(const mis_plan *pl, const mc_integrand *ig, const void 
         for (int k = 0; k < pl->count; k++)
             q[k] = (double)n_i[k] * (k == i ? p_i : pdfs[k][j]);
         double w = mc_mis_weight(pl->heuristic, q, pl->count, i, pl->beta, pl->alpha);
+        double value[MC_MAX_VALUES];
         bool bad = false;
         for (size_t v = 0; v < nv; v++) {
-            double value = w * f[v] / p_i;
-            bad = bad || !isfinite(value);
-            sums[v] += value;
+            value[v] = w * f[v] / p_i;
+            bad = bad || !isfinite(value[v]);
+            sums[v] += value[v];
         }
         run->counters.nonfinite += bad;
+        double reported = mc_integrand_report(ig, value);
+        mc_tail_add_values(run->tail, &reported, 1);
     }
 }
 

@@ -119,7 +119,7 @@ static double plain(const mc_integrand *ig, const miser_box *box, size_t n, mc_r
     double sum = 0.0;
     for (size_t start = 0; start < n; start += MC_BATCH) {
         size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
-        mc_sum_values(sample_box(ig, box, count, run), count, 1, &sum, &run->counters);
+        mc_sum_values(ig, sample_box(ig, box, count, run), count, &sum, run);
     }
     return box_volume(box, ig->dim_x) * sum / (double)n;
 }

@@ -79,9 +79,20 @@ static double sum_scalar(const double *values, size_t count)
     return ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7));
 }
 
-void mc_sum_values(const double *values, size_t count, int k, double *sums,
-                   mc_counters *counters)
+void mc_sum_values(const mc_integrand *ig, const double *values, size_t count, double *sums,
+                   mc_run *run)
 {
+    int k = ig->n_values;
+    if (run->tail) {
+        if (k == 1) {
+            mc_tail_add_values(run->tail, values, count);
+        } else {
+            for (size_t i = 0; i < count; i++) {
+                double reported = mc_integrand_report(ig, values + i * (size_t)k);
+                mc_tail_add_values(run->tail, &reported, 1);
+            }
+        }
+    }
     bool finite = true;
     if (k == 1) {
         double sum = sum_scalar(values, count);
@@ -105,7 +116,7 @@ void mc_sum_values(const double *values, size_t count, int k, double *sums,
         bool bad = false;
         for (int j = 0; j < k; j++)
             bad = bad || !isfinite(values[i * (size_t)k + (size_t)j]);
-        counters->nonfinite += bad;
+        run->counters.nonfinite += bad;
     }
 }
 
@@ -148,7 +159,7 @@ void mc_estimate_independent(const mc_integrand *ig, int t, size_t n, mc_run *ru
         size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
         mc_rng_fill(&run->rng, run->scratch->u, count * dims);
         const double *values = mc_one_sample_batch(ig, t, run->scratch->u, count, run);
-        mc_sum_values(values, count, ig->n_values, sums, &run->counters);
+        mc_sum_values(ig, values, count, sums, run);
     }
     for (int j = 0; j < ig->n_values; j++)
         out[j] = sums[j] / (double)n;

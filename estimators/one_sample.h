@@ -13,12 +13,13 @@
 const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u, size_t count,
                                   mc_run *run);
 
-/* Add the sums of count samples' values (k components each, interleaved) to
- * sums[k]; samples with a NaN/Inf component are counted in
- * counters->nonfinite and kept in the sum, so that they show in the estimate
- * instead of vanishing. */
-void mc_sum_values(const double *values, size_t count, int k, double *sums,
-                   mc_counters *counters);
+/* Add the sums of count samples' values (n_values components each,
+ * interleaved) to sums[n_values]; samples with a NaN/Inf component are
+ * counted in run->counters.nonfinite and kept in the sum, so that they show in
+ * the estimate instead of vanishing. Each sample's reported scalar is offered
+ * to run->tail. */
+void mc_sum_values(const mc_integrand *ig, const double *values, size_t count, double *sums,
+                   mc_run *run);
 
 /* Primary numbers one sample of technique t consumes: d_outer + dim_u. */
 static inline int mc_one_sample_dims(const mc_integrand *ig, int t)

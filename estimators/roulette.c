@@ -186,7 +186,7 @@ static void roulette_estimate(const mc_plan *plan, const mc_integrand *ig, size_
                 }
             }
         }
-        mc_sum_values(s->f, count, ig->n_values, sums, c);
+        mc_sum_values(ig, s->f, count, sums, run);
     }
     for (size_t v = 0; v < nv; v++)
         out[v] = sums[v] / (double)n;

@@ -113,7 +113,7 @@ static void splitting_estimate(const mc_plan *plan, const mc_integrand *ig, size
                     s->f[i * (size_t)nv + (size_t)v] =
                         s->pdf[i] > 0 ? s->f[i * (size_t)nv + (size_t)v] / s->pdf[i] : 0.0;
             double inner[MC_MAX_VALUES] = {0};
-            mc_sum_values(s->f, k, nv, inner, c);
+            mc_sum_values(ig, s->f, k, inner, run);
             for (int v = 0; v < nv; v++)
                 value[v] += inner[v] / (double)k;
         }

@@ -103,7 +103,7 @@ static void stratified_estimate(const mc_plan *plan, const mc_integrand *ig, siz
             }
         }
         const double *values = mc_one_sample_batch(ig, pl->technique, u, count, run);
-        mc_sum_values(values, count, ig->n_values, sums, &run->counters);
+        mc_sum_values(ig, values, count, sums, run);
     }
     for (int j = 0; j < ig->n_values; j++)
         out[j] = sums[j] / (double)n;

@@ -214,7 +214,7 @@ static double evaluate_batch(const mc_integrand *ig, vegas_state *st, size_t cou
         st->value[i] = f[i] * st->weight[i];
     if (!training) {
         double sum = 0.0;
-        mc_sum_values(st->value, count, 1, &sum, &run->counters);
+        mc_sum_values(ig, st->value, count, &sum, run);
         return sum;
     }
     for (size_t i = 0; i < count; i++) {

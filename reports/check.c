@@ -1,8 +1,11 @@
-/* check.c: the tests of `mcvar check` and the bounds file (check.h).
+/* check.c: the tests of `mcvar check` and `mcvar bounds` (check.h).
  *
  * Statistical design.
  *
- * Tests per bound. Each replicate estimate Y_j is a mean of n samples, so for
+ * Tests per bound, by the baseline cell's tail class (core/pareto.h: k-hat of
+ * the generalized Pareto fit to the cell's largest |f/p|). For the light class
+ * (k-hat < 1/4, a finite fourth moment) S^2 is tested as follows.
+ * Each replicate estimate Y_j is a mean of n samples, so for
  * moderate n it is close to normal and S^2 of M replicates is close to
  * sigma^2 chi2_{M-1} / (M-1). Heavy-tailed estimates spread S^2 further:
  * Var(S^2) = sigma^4 (2 / (M-1) + kappa / M), kappa the excess kurtosis of Y.
@@ -12,15 +15,25 @@
  * not given, which gives nu = M - 1, the exact normal theory).
  *  - variance: H0 sigma^2 <= bound. T = nu S^2 / bound fails when
  *    T > chi2_{1-a}(nu) (one-sided: only a variance above the bound fails).
- *  - bias (variance rows with a reference): t = bias / bias_stderr with M - 1
- *    degrees of freedom fails when |t| > t_{1-a/2}(M - 1).
+ *  - bias (light variance rows with a reference): t = bias / bias_stderr fails
+ *    when |t| > t_{1-a/2}(nu), nu = M - 1, or Welch and Satterthwaite's
+ *    (bias_dof) when the reference has its own standard error.
+ *  - heavy and infinite classes: S^2 has no finite variance (heavy) or
+ *    estimates nothing (infinite), and no chi-square or moment-matched law
+ *    holds for it at M = 64: over 692 seeds of inverse-power:p=0.4 the S^2
+ *    test alarmed at 2.3% for a stated 1%. These rows are gated on their tail
+ *    instead (tail_test): k-hat must not grow beyond the baseline's by more
+ *    than its standard error allows. The tail test does not see a change of
+ *    scale, so its power against a 2x variance with an unchanged shape is its
+ *    false-alarm rate; it sees a tail that got heavier. Their bias is not
+ *    tested (bias_tested).
  *  - ordering "A <= B": F = S_A^2 / S_B^2 fails when F > F_{1-a}(nu_A, nu_B).
  *    At equality the false-alarm rate is a; when A is truly better, less.
  *  - nonfinite == 0 for every cell named. This one is not statistical: a NaN
  *    is a bug, so it fails at once and is not rescued by a re-run.
  *
  * The family. The m statistical tests of one check (one per variance row, one
- * per variance row whose row has a reference, one per ordering) share a
+ * per light variance row whose row has a reference, one per ordering) share a
  * family-wise false-alarm rate alpha (MC_CHECK_ALPHA = 0.01 unless --alpha) by
  * Sidak's correction: each test is at level s = 1 - (1 - alpha)^(1/m), so that
  * on an unchanged build with exact bounds P(any test fails) = alpha when the
@@ -62,415 +75,26 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "core/file.h"
+#include "core/pareto.h"
 #include "core/spec.h"
 #include "core/stats.h"
 #include "reports/analysis.h"
-#include "reports/csv.h"
 
-const char mc_bounds_header[] =
-    "kind,integrand,estimator,other,n,replicates,seed,variance_bound,baseline_variance,"
-    "baseline_replicates,kurtosis,other_kurtosis";
-
-enum { BOUNDS_COLUMNS = 12 };
-
-static char *dup_string(const char *s)
-{
-    size_t len = strlen(s) + 1;
-    char *d = malloc(len);
-    if (d)
-        memcpy(d, s, len);
-    return d;
-}
-
-void mc_bounds_free(mc_bounds *b)
-{
-    if (!b)
-        return;
-    for (size_t i = 0; i < b->count; i++) {
-        free(b->items[i].integrand);
-        free(b->items[i].estimator);
-        free(b->items[i].other);
-    }
-    free(b->items);
-    b->items = NULL;
-    b->count = 0;
-}
-
-/* Reading ----------------------------------------------------------------- */
-
-typedef struct bounds_reader {
-    const char *path;
-    const char *p;
-    int line, col;
-} bounds_reader;
-
-typedef struct record {
-    char *fields[BOUNDS_COLUMNS + 1];
-    int cols[BOUNDS_COLUMNS + 1];
-    size_t count;
-    int line;
-} record;
-
-static void record_clear(record *rec)
-{
-    for (size_t i = 0; i < rec->count; i++)
-        free(rec->fields[i]);
-    rec->count = 0;
-}
-
-static void advance(bounds_reader *r)
-{
-    if (*r->p == '\n') {
-        r->line++;
-        r->col = 1;
-    } else {
-        r->col++;
-    }
-    r->p++;
-}
-
-/* Skip comment lines and blank lines at the start of a record. */
-static void skip_comments(bounds_reader *r)
-{
-    for (;;) {
-        if (*r->p == '#') {
-            while (*r->p && *r->p != '\n')
-                advance(r);
-        }
-        if (*r->p == '\r' && r->p[1] == '\n')
-            advance(r);
-        if (*r->p == '\n') {
-            advance(r);
-            continue;
-        }
-        return;
-    }
-}
-
-/* One RFC 4180 record; *eof when there is none left. */
-static mc_status read_record(bounds_reader *r, record *rec, bool *eof, mc_error *err)
-{
-    skip_comments(r);
-    *eof = *r->p == '\0';
-    rec->count = 0;
-    rec->line = r->line;
-    if (*eof)
-        return MC_OK;
-    for (;;) {
-        int line = r->line, col = r->col;
-        mc_strbuf field = {0};
-        mc_strbuf_printf(&field, "%s", "");
-        if (*r->p == '"') {
-            advance(r);
-            for (;;) {
-                if (*r->p == '\0') {
-                    mc_strbuf_free(&field);
-                    return mc_error_set(err, MC_EUSAGE, "%s:%d:%d: unterminated quoted field",
-                                        r->path, line, col);
-                }
-                if (*r->p == '"' && r->p[1] != '"')
-                    break;
-                if (*r->p == '"')
-                    advance(r);
-                mc_strbuf_printf(&field, "%c", *r->p);
-                advance(r);
-            }
-            advance(r);
-            if (*r->p && *r->p != ',' && *r->p != '\n' && *r->p != '\r') {
-                mc_strbuf_free(&field);
-                return mc_error_set(err, MC_EUSAGE,
-                                    "%s:%d:%d: a comma or the end of the line must follow a "
-                                    "quoted field",
-                                    r->path, r->line, r->col);
-            }
-        } else {
-            while (*r->p && *r->p != ',' && *r->p != '\n' && *r->p != '\r') {
-                if (*r->p == '"') {
-                    mc_strbuf_free(&field);
-                    return mc_error_set(err, MC_EUSAGE,
-                                        "%s:%d:%d: a quote inside an unquoted field (quote the "
-                                        "whole field and double the quote)",
-                                        r->path, r->line, r->col);
-                }
-                mc_strbuf_printf(&field, "%c", *r->p);
-                advance(r);
-            }
-        }
-        if (rec->count == BOUNDS_COLUMNS) {
-            mc_strbuf_free(&field);
-            return mc_error_set(err, MC_EUSAGE, "%s:%d:%d: more than %d fields (the header has %d)",
-                                r->path, line, col, BOUNDS_COLUMNS, BOUNDS_COLUMNS);
-        }
-        rec->cols[rec->count] = col;
-        rec->fields[rec->count++] = mc_strbuf_take(&field);
-        if (*r->p == ',') {
-            advance(r);
-            continue;
-        }
-        if (*r->p == '\r')
-            advance(r);
-        if (*r->p == '\n')
-            advance(r);
-        return MC_OK;
-    }
-}
-
-static mc_status field_error(const bounds_reader *r, const record *rec, size_t i, mc_error *err,
-                             const char *what)
-{
-    static const char *const names[BOUNDS_COLUMNS] = {
-        "kind", "integrand", "estimator", "other", "n", "replicates", "seed", "variance_bound",
-        "baseline_variance", "baseline_replicates", "kurtosis", "other_kurtosis"};
-    return mc_error_set(err, MC_EUSAGE, "%s:%d:%d: %s: %s ('%s')", r->path, rec->line,
-                        rec->cols[i], names[i], what, rec->fields[i]);
-}
-
-/* An optional real: empty gives def. */
-static bool parse_optional_real(const char *s, double def, double *out)
-{
-    if (!*s) {
-        *out = def;
-        return true;
-    }
-    return mc_parse_real(s, out);
-}
-
-static mc_status parse_bound(const bounds_reader *r, const record *rec, mc_bound *b,
-                             mc_error *err)
-{
-    char *const *f = rec->fields;
-    *b = (mc_bound){.line = rec->line, .variance_bound = NAN, .baseline_variance = NAN};
-    for (size_t i = 0; i < 3 && i + 1 < rec->count; i++)
-        b->column[i] = rec->cols[i + 1];
-    if (rec->count != BOUNDS_COLUMNS)
-        return mc_error_set(err, MC_EUSAGE, "%s:%d:%d: %zu fields, the header has %d", r->path,
-                            rec->line, rec->cols[rec->count - 1], rec->count, BOUNDS_COLUMNS);
-    if (!strcmp(f[0], "variance"))
-        b->kind = MC_BOUND_VARIANCE;
-    else if (!strcmp(f[0], "ordering"))
-        b->kind = MC_BOUND_ORDERING;
-    else
-        return field_error(r, rec, 0, err, "must be 'variance' or 'ordering'");
-    for (size_t i = 1; i <= 3; i++) {
-        if (i == 3 && b->kind == MC_BOUND_VARIANCE) {
-            if (*f[3])
-                return field_error(r, rec, 3, err, "must be empty on a variance row");
-            continue;
-        }
-        if (!*f[i])
-            return field_error(r, rec, i, err, "a spec is required");
-        mc_spec spec;
-        mc_error spec_err;
-        mc_status s = mc_spec_parse(f[i], &spec, &spec_err);
-        mc_spec_free(&spec);
-        if (s)
-            return field_error(r, rec, i, err, spec_err.msg);
-    }
-    if (!mc_parse_u64(f[4], &b->n) || b->n < 1)
-        return field_error(r, rec, 4, err, "must be a whole number >= 1");
-    if (!mc_parse_u64(f[5], &b->replicates) || b->replicates < 2)
-        return field_error(r, rec, 5, err, "must be a whole number >= 2");
-    if (!mc_parse_u64(f[6], &b->seed))
-        return field_error(r, rec, 6, err, "must be a whole number");
-    if (b->kind == MC_BOUND_VARIANCE) {
-        if (!mc_parse_real(f[7], &b->variance_bound) || !(b->variance_bound > 0.0))
-            return field_error(r, rec, 7, err, "must be a finite number > 0");
-        if (!parse_optional_real(f[8], NAN, &b->baseline_variance) ||
-            (!isnan(b->baseline_variance) && b->baseline_variance < 0.0))
-            return field_error(r, rec, 8, err, "must be empty or a number >= 0");
-        if (*f[9] && !mc_parse_u64(f[9], &b->baseline_replicates))
-            return field_error(r, rec, 9, err, "must be empty or a whole number");
-        if (*f[11])
-            return field_error(r, rec, 11, err, "must be empty on a variance row");
-    } else {
-        for (size_t i = 7; i <= 9; i++)
-            if (*f[i])
-                return field_error(r, rec, i, err, "must be empty on an ordering row");
-    }
-    /* Excess kurtosis is at least -2 for any distribution. */
-    if (!parse_optional_real(f[10], 0.0, &b->kurtosis) || b->kurtosis < -2.0)
-        return field_error(r, rec, 10, err, "must be empty or a number >= -2");
-    if (!parse_optional_real(f[11], 0.0, &b->other_kurtosis) || b->other_kurtosis < -2.0)
-        return field_error(r, rec, 11, err, "must be empty or a number >= -2");
-    b->integrand = dup_string(f[1]);
-    b->estimator = dup_string(f[2]);
-    b->other = b->kind == MC_BOUND_ORDERING ? dup_string(f[3]) : NULL;
-    if (!b->integrand || !b->estimator || (b->kind == MC_BOUND_ORDERING && !b->other))
-        return mc_error_set(err, MC_EIO, "out of memory");
-    return MC_OK;
-}
-
-static bool same_target(const mc_bound *a, const mc_bound *b)
-{
-    return a->kind == b->kind && a->n == b->n && !strcmp(a->integrand, b->integrand) &&
-           !strcmp(a->estimator, b->estimator) &&
-           (a->kind == MC_BOUND_VARIANCE || !strcmp(a->other, b->other));
-}
-
-static char *read_text(const char *path, mc_error *err)
-{
-    mc_file_text text;
-    if (mc_read_file(path, &text, err))
-        return NULL;
-    if (text.nul < text.size) {
-        size_t line, col;
-        mc_text_position(text.data, text.nul, &line, &col);
-        mc_error_set(err, MC_EUSAGE, "%s:%zu:%zu: a NUL byte: not a text file", path, line, col);
-        free(text.data);
-        return NULL;
-    }
-    return text.data;
-}
-
-mc_status mc_bounds_read(const char *path, mc_bounds *out, mc_error *err)
-{
-    *out = (mc_bounds){0};
-    char *text = read_text(path, err);
-    if (!text)
-        return MC_EUSAGE;
-    bounds_reader r = {.path = path, .p = text, .line = 1, .col = 1};
-    record rec = {0};
-    bool eof;
-    mc_status s = read_record(&r, &rec, &eof, err);
-    if (!s && eof)
-        s = mc_error_set(err, MC_EUSAGE, "%s:1:1: empty: the header row is missing (%s)", path,
-                         mc_bounds_header);
-    if (!s) {
-        /* The header, field by field, so the message points at the first difference. */
-        const char *expect = mc_bounds_header;
-        for (size_t i = 0; i < BOUNDS_COLUMNS && !s; i++) {
-            size_t len = strcspn(expect, ",");
-            if (i >= rec.count || strlen(rec.fields[i]) != len ||
-                strncmp(rec.fields[i], expect, len))
-                s = mc_error_set(err, MC_EUSAGE, "%s:%d:%d: the header must be '%s'", path,
-                                 rec.line, i < rec.count ? rec.cols[i] : 1, mc_bounds_header);
-            expect += len + (expect[len] == ',');
-        }
-        if (!s && rec.count != BOUNDS_COLUMNS)
-            s = mc_error_set(err, MC_EUSAGE, "%s:%d:%d: the header must be '%s'", path, rec.line,
-                             rec.cols[rec.count - 1], mc_bounds_header);
-    }
-    record_clear(&rec);
-    while (!s) {
-        s = read_record(&r, &rec, &eof, err);
-        if (s || eof)
-            break;
-        mc_bound b;
-        s = parse_bound(&r, &rec, &b, err);
-        record_clear(&rec);
-        if (s) {
-            free(b.integrand);
-            free(b.estimator);
-            free(b.other);
-            break;
-        }
-        for (size_t i = 0; i < out->count && !s; i++)
-            if (same_target(&out->items[i], &b))
-                s = mc_error_set(err, MC_EUSAGE, "%s:%d:1: the same bound as line %d", path,
-                                 b.line, out->items[i].line);
-        mc_bound *grown = s ? NULL : realloc(out->items, (out->count + 1) * sizeof *grown);
-        if (!grown) {
-            if (!s)
-                s = mc_error_set(err, MC_EIO, "out of memory");
-            free(b.integrand);
-            free(b.estimator);
-            free(b.other);
-            break;
-        }
-        out->items = grown;
-        out->items[out->count++] = b;
-    }
-    record_clear(&rec);
-    free(text);
-    return s;
-}
-
-/* Writing ----------------------------------------------------------------- */
-
-/* A text field (mc_csv_write_field); NULL writes an empty field. */
-static void put_text(FILE *f, const char *s)
-{
-    if (s)
-        mc_csv_write_field(f, s);
-}
-
-static void put_real(FILE *f, double x)
-{
-    if (!isnan(x))
-        fprintf(f, "%.17g", x);
-}
-
-mc_status mc_bounds_write(const char *path, const mc_bounds *b, const char *comment,
-                          mc_error *err)
-{
-    char *tmp = NULL;
-    FILE *f = mc_atomic_open(path, &tmp, err);
-    if (!f)
-        return MC_EIO;
-    for (const char *c = comment; c && *c;) {
-        size_t len = strcspn(c, "\n");
-        fprintf(f, "# %.*s\n", (int)len, c);
-        c += len + (c[len] == '\n');
-    }
-    fprintf(f, "%s\n", mc_bounds_header);
-    for (size_t i = 0; i < b->count; i++) {
-        const mc_bound *x = &b->items[i];
-        fputs(x->kind == MC_BOUND_VARIANCE ? "variance," : "ordering,", f);
-        put_text(f, x->integrand);
-        fputc(',', f);
-        put_text(f, x->estimator);
-        fputc(',', f);
-        put_text(f, x->other);
-        fprintf(f, ",%llu,%llu,%llu,", (unsigned long long)x->n,
-                (unsigned long long)x->replicates, (unsigned long long)x->seed);
-        put_real(f, x->variance_bound);
-        fputc(',', f);
-        put_real(f, x->baseline_variance);
-        fputc(',', f);
-        if (x->baseline_replicates)
-            fprintf(f, "%llu", (unsigned long long)x->baseline_replicates);
-        fputc(',', f);
-        put_real(f, x->kurtosis);
-        fputc(',', f);
-        if (x->kind == MC_BOUND_ORDERING)
-            put_real(f, x->other_kurtosis);
-        fputc('\n', f);
-    }
-    return mc_atomic_commit(f, tmp, path, err);
-}
-
-static mc_status add_bound(mc_bounds *out, const mc_bound *b, mc_error *err)
-{
-    mc_bound *grown = realloc(out->items, (out->count + 1) * sizeof *grown);
-    if (!grown)
-        return mc_error_set(err, MC_EIO, "out of memory");
-    out->items = grown;
-    mc_bound *x = &out->items[out->count];
-    *x = *b;
-    x->integrand = dup_string(b->integrand);
-    x->estimator = dup_string(b->estimator);
-    x->other = b->other ? dup_string(b->other) : NULL;
-    out->count++;
-    if (!x->integrand || !x->estimator || (b->other && !x->other))
-        return mc_error_set(err, MC_EIO, "out of memory");
-    return MC_OK;
-}
-
+/* An ordering needs two variances the F-test can trust. */
 static bool baseline_usable(const mc_row *row)
 {
     return isfinite(row->variance) && row->variance > 0.0 && !mc_row_zero_variance(row) &&
-           !row->variance_unreliable;
+           !row->variance_unreliable && mc_tail_class_of(row->pareto_k) == MC_TAIL_LIGHT;
 }
 
 static double finite_or_zero(double x) { return isfinite(x) ? x : 0.0; }
 
 mc_status mc_bounds_from_rows(const mc_row *rows, size_t count, const mc_bounds_options *opt,
-                              mc_bounds *out, size_t *skipped, mc_error *err)
+                              mc_bounds *out, size_t classes[3], mc_error *err)
 {
     *out = (mc_bounds){0};
-    if (skipped)
-        *skipped = 0;
+    if (classes)
+        classes[0] = classes[1] = classes[2] = 0;
     if (!(opt->headroom > 0.0) || !isfinite(opt->headroom))
         return mc_error_set(err, MC_EUSAGE, "the headroom must be a finite number > 0");
     if (opt->replicates < 2)
@@ -479,11 +103,17 @@ mc_status mc_bounds_from_rows(const mc_row *rows, size_t count, const mc_bounds_
     for (size_t i = 0; i < count && !s; i++) {
         const mc_row *row = &rows[i];
         bool zero = mc_row_zero_variance(row);
-        if (!zero && !baseline_usable(row)) {
-            if (skipped)
-                (*skipped)++;
-            continue;
+        if (!zero && !(isfinite(row->variance) && row->variance > 0.0)) {
+            s = mc_error_set(err, MC_EUSAGE,
+                             "%s on %s at n = %llu: the baseline's variance is %g (nonfinite "
+                             "samples: %llu); every row needs a bound, so fix the cell first",
+                             row->estimator, row->integrand, (unsigned long long)row->n,
+                             row->variance, (unsigned long long)row->nonfinite);
+            break;
         }
+        mc_tail_class tail = zero ? MC_TAIL_LIGHT : mc_tail_class_of(row->pareto_k);
+        if (classes)
+            classes[tail]++;
         /* A zero-variance cell must stay one: its bound is rounding's floor. */
         double scale = isfinite(row->reference) && row->reference != 0.0 ? fabs(row->reference)
                                                                          : fabs(row->mean);
@@ -494,8 +124,9 @@ mc_status mc_bounds_from_rows(const mc_row *rows, size_t count, const mc_bounds_
                       .variance_bound = zero ? floor * floor : opt->headroom * row->variance,
                       .baseline_variance = row->variance, .baseline_replicates = row->replicates,
                       .kurtosis = zero ? 0.0 : finite_or_zero(row->kurtosis),
-                      .other_kurtosis = NAN};
-        s = add_bound(out, &b, err);
+                      .other_kurtosis = NAN, .tail_class = tail,
+                      .pareto_k = zero ? NAN : row->pareto_k};
+        s = mc_bounds_add(out, &b, err);
     }
     for (size_t i = 0; i < count && opt->orderings && !s; i++) {
         const mc_row *a = &rows[i];
@@ -512,8 +143,9 @@ mc_status mc_bounds_from_rows(const mc_row *rows, size_t count, const mc_bounds_
                               .replicates = opt->replicates, .seed = opt->seed,
                               .variance_bound = NAN, .baseline_variance = NAN,
                               .kurtosis = finite_or_zero(a->kurtosis),
-                              .other_kurtosis = finite_or_zero(u->kurtosis)};
-                s = add_bound(out, &b, err);
+                              .other_kurtosis = finite_or_zero(u->kurtosis),
+                              .tail_class = MC_TAIL_LIGHT, .pareto_k = NAN};
+                s = mc_bounds_add(out, &b, err);
             }
             break;
         }
@@ -552,12 +184,53 @@ static bool has_exact_bias_test(const mc_row *row)
     return row && mc_row_zero_variance(row) && isfinite(row->reference);
 }
 
+/* The bias t-test applies to light-tailed cells only. With an infinite
+ * variance it has no meaning; with a heavy tail (inverse-power:p=0.4, 400
+ * seeds, tests/test_gate.c) it failed 6 of 1200 times at a per-test level of
+ * 0.17%, three times its level, the right-skewed replicates making large
+ * negative t too common. */
+static bool bias_tested(const mc_bound *b, const mc_row *row)
+{
+    return b->tail_class == MC_TAIL_LIGHT && has_bias_test(row);
+}
+
 /* The statistical tests a bound contributes, given its row. */
 static size_t tests_of(const mc_bound *b, const mc_row *row)
 {
     if (b->kind == MC_BOUND_ORDERING)
         return 1;
-    return 1 + has_bias_test(row);
+    return 1 + bias_tested(b, row);
+}
+
+/* Degrees of freedom of t = bias / sqrt(S^2 / M + se_ref^2) by Welch and
+ * Satterthwaite: nu = (S^2/M + se_ref^2)^2 / ((S^2/M)^2 / (M - 1) + se_ref^4 /
+ * nu_ref), with nu_ref infinite (a reference comes from far more samples than
+ * a cell, and its own error is close to normal). M - 1 without a reference
+ * error. */
+static double bias_dof(const mc_row *row)
+{
+    double m = (double)row->replicates, a = row->variance / m;
+    double total = row->bias_stderr * row->bias_stderr;
+    if (!(total > a) || !(a > 0.0))
+        return m - 1.0;
+    return (m - 1.0) * (total / a) * (total / a);
+}
+
+/* The tail test of a heavy or infinite row: H0 the tail is no heavier than the
+ * baseline's, k <= k_b. z = (k-hat - k_b) / sqrt(se^2 + se_b^2), se from
+ * mc_pareto_k_stderr at the run's and the baseline's sample counts, fails when
+ * z > z_{1-a} (one-sided). No fit (NaN: no tail left) passes. */
+static void tail_test(const mc_bound *b, const mc_row *row, double level, mc_test *t)
+{
+    double se = mc_pareto_k_stderr(b->pareto_k, row->n * row->replicates);
+    double se_b = b->baseline_replicates
+                      ? mc_pareto_k_stderr(b->pareto_k, row->n * b->baseline_replicates)
+                      : 0.0;
+    t->done = true;
+    t->statistic = (row->pareto_k - b->pareto_k) / sqrt(se * se + se_b * se_b);
+    t->critical = mc_normal_quantile(1.0 - level);
+    t->p = isnan(t->statistic) ? 1.0 : 0.5 * erfc(t->statistic / sqrt(2.0));
+    t->fail = t->statistic > t->critical;
 }
 
 /* Judge one bound on one run's rows (row: the estimator's; other: the
@@ -576,19 +249,24 @@ static void judge(const mc_bound *b, const mc_row *row, const mc_row *other, dou
     fig->bias = row->bias;
     fig->bias_stderr = row->bias_stderr;
     fig->nonfinite = row->nonfinite;
+    fig->pareto_k = row->pareto_k;
     if (b->kind == MC_BOUND_VARIANCE) {
         mc_test *t = &fig->variance_test;
-        t->done = true;
-        t->dof1 = matched_dof(row->replicates, b->kurtosis);
-        t->statistic = t->dof1 * row->variance / b->variance_bound;
-        t->critical = mc_chi2_quantile(1.0 - level, t->dof1);
-        t->p = mc_chi2_upper(t->statistic, t->dof1);
-        /* A NaN variance is no evidence that the bound holds. */
-        t->fail = !(t->statistic <= t->critical);
-        if (has_bias_test(row)) {
+        if (b->tail_class == MC_TAIL_LIGHT) {
+            t->done = true;
+            t->dof1 = matched_dof(row->replicates, b->kurtosis);
+            t->statistic = t->dof1 * row->variance / b->variance_bound;
+            t->critical = mc_chi2_quantile(1.0 - level, t->dof1);
+            t->p = mc_chi2_upper(t->statistic, t->dof1);
+            /* A NaN variance is no evidence that the bound holds. */
+            t->fail = !(t->statistic <= t->critical);
+        } else {
+            tail_test(b, row, level, t);
+        }
+        if (bias_tested(b, row)) {
             mc_test *u = &fig->bias_test;
             u->done = true;
-            u->dof1 = (double)row->replicates - 1.0;
+            u->dof1 = bias_dof(row);
             u->statistic = row->bias_t;
             u->critical = mc_student_t_quantile(1.0 - level / 2.0, u->dof1);
             u->p = mc_student_t_two_sided(row->bias_t, u->dof1);
@@ -816,23 +494,34 @@ void mc_check_result_free(mc_check_result *r)
 static void print_run(FILE *out, const mc_bound *b, const mc_run_figures *f, const char *label)
 {
     fprintf(out, "  %s:", label);
-    if (b->kind == MC_BOUND_VARIANCE) {
+    if (b->kind == MC_BOUND_VARIANCE && b->tail_class != MC_TAIL_LIGHT) {
+        const mc_test *t = &f->variance_test;
+        fprintf(out, " M = %llu, %s tail: k-hat = %.4g against the baseline's %.4g: z = %.4g "
+                     "%s critical %.4g, p = %.3g (S^2 = %.6g, not tested)",
+                (unsigned long long)f->replicates, mc_tail_class_name(b->tail_class),
+                f->pareto_k, b->pareto_k, t->statistic, t->fail ? ">" : "<=", t->critical, t->p,
+                f->variance);
+    } else if (b->kind == MC_BOUND_VARIANCE) {
         const mc_test *t = &f->variance_test;
         fprintf(out, " M = %llu, S^2 = %.6g, bound %.6g (ratio %.3g): T = %.4g %s chi2 "
                      "critical %.4g (dof %.3g), p = %.3g",
                 (unsigned long long)f->replicates, f->variance, b->variance_bound,
                 f->variance / b->variance_bound, t->statistic, t->fail ? ">" : "<=", t->critical,
                 t->dof1, t->p);
+    }
+    if (b->kind == MC_BOUND_VARIANCE) {
         if (f->bias_test.done && f->bias_test.dof1 == 0.0)
             fprintf(out, "; zero variance: bias = %.17g - %.17g, relative %.3g %s %.3g",
                     f->mean, f->reference, f->bias_test.statistic,
                     f->bias_test.fail ? ">" : "<=", f->bias_test.critical);
         else if (f->bias_test.done)
             fprintf(out, "; bias = %.6g - %.6g = %.4g (stderr %.4g): |t| = %.3g %s %.3g "
-                         "(dof %.0f), p = %.3g",
+                         "(dof %.4g), p = %.3g",
                     f->mean, f->reference, f->bias, f->bias_stderr,
                     fabs(f->bias_test.statistic), f->bias_test.fail ? ">" : "<=",
                     f->bias_test.critical, f->bias_test.dof1, f->bias_test.p);
+        else if (b->tail_class != MC_TAIL_LIGHT)
+            fprintf(out, "; bias not tested (%s tail)", mc_tail_class_name(b->tail_class));
         else
             fprintf(out, "; bias not tested (no reference)");
     } else {
@@ -869,7 +558,10 @@ void mc_check_print(FILE *out, const char *bounds_path, const mc_bounds *b,
                     x->kind == MC_BOUND_ORDERING ? "one of these cells" : "this cell");
             continue;
         }
-        fprintf(out, "%s%s%s%s\n", v->fail_variance ? " variance above its bound" : "",
+        const char *variance_failure = x->tail_class == MC_TAIL_LIGHT
+                                           ? " variance above its bound"
+                                           : " tail heavier than the baseline's";
+        fprintf(out, "%s%s%s%s\n", v->fail_variance ? variance_failure : "",
                 v->fail_bias ? " bias" : "", v->fail_order ? " ordering violated" : "",
                 v->fail_nonfinite ? " nonfinite samples" : "");
         print_run(out, x, &v->run[0], r->double_run ? "first run" : "the sweep's row");

@@ -14,11 +14,13 @@ const char mc_csv_header[] =
     "integrand,estimator,dim,n,replicates,seed,reference,mean,bias,bias_stderr,bias_t,"
     "variance,variance_lo,variance_hi,per_sample_variance,rmse,rel_rmse,ns_per_sample,"
     "efficiency,time_to_1pct_s,nonfinite,threads,"
-    "kurtosis,max_weight,variance_unreliable,rays_camera,rays_shadow,rays_brdf,theory_slope";
+    "kurtosis,max_weight,variance_unreliable,rays_camera,rays_shadow,rays_brdf,theory_slope,"
+    "pareto_k";
 
-/* Files written before theory_slope end at rays_brdf; their rows read with
- * theory_slope NaN (unknown). */
-static const char theory_column[] = ",theory_slope";
+/* The columns added last, newest last: files written before them end earlier
+ * (at rays_brdf, or at theory_slope), and their rows read with the missing
+ * ones NaN (unknown, not fitted). */
+static const char *const late_columns[] = {",pareto_k", ",theory_slope"};
 
 void mc_row_free(mc_row *row)
 {
@@ -74,6 +76,7 @@ void mc_csv_write_row(FILE *f, const mc_row *r)
             (unsigned long long)r->rays_camera, (unsigned long long)r->rays_shadow,
             (unsigned long long)r->rays_brdf);
     write_real(f, r->theory_slope);
+    write_real(f, r->pareto_k);
     fputc('\n', f);
 }
 
@@ -176,7 +179,7 @@ static bool parse_double_field(const char *s, double *out)
     return *s && !*end;
 }
 
-enum { CSV_COLUMNS = 29 };
+enum { CSV_COLUMNS = 30 };
 
 mc_status mc_csv_read(const char *path, mc_row **rows_out, size_t *count_out, mc_error *err)
 {
@@ -203,9 +206,10 @@ mc_status mc_csv_parse(const char *path, const char *text, size_t len, mc_row **
     }
     size_t header_len = strlen(mc_csv_header);
     int columns = CSV_COLUMNS;
-    if (strncmp(text, mc_csv_header, header_len - strlen(theory_column)) == 0 &&
-        strchr("\r\n", text[header_len - strlen(theory_column)])) {
-        header_len -= strlen(theory_column);
+    for (size_t k = 0; k < sizeof late_columns / sizeof *late_columns; k++) {
+        if (strncmp(text, mc_csv_header, header_len) == 0 && strchr("\r\n", text[header_len]))
+            break;
+        header_len -= strlen(late_columns[k]);
         columns--;
     }
     if (strncmp(text, mc_csv_header, header_len) != 0 ||
@@ -227,7 +231,7 @@ mc_status mc_csv_parse(const char *path, const char *text, size_t len, mc_row **
     size_t count = 0, rows_cap = 0;
     mc_status status = MC_OK;
     while (*r.p && !status) {
-        mc_row row = {.theory_slope = NAN};
+        mc_row row = {.theory_slope = NAN, .pareto_k = NAN};
         int line = r.line;
         bool eol = false;
         for (int c = 0; c < columns && !status; c++) {
@@ -266,7 +270,8 @@ mc_status mc_csv_parse(const char *path, const char *text, size_t len, mc_row **
                                  [15] = &row.rmse, [16] = &row.rel_rmse,
                                  [17] = &row.ns_per_sample, [18] = &row.efficiency,
                                  [19] = &row.time_to_1pct_s, [22] = &row.kurtosis,
-                                 [23] = &row.max_weight, [28] = &row.theory_slope};
+                                 [23] = &row.max_weight, [28] = &row.theory_slope,
+                                 [29] = &row.pareto_k};
                 *dst[c] = x;
             }
             }

@@ -41,6 +41,8 @@ typedef struct mc_row {
     uint64_t rays_camera, rays_shadow, rays_brdf;
     double theory_slope;   /* the estimator's declared variance order at n
                               (estimators/estimator.h, variance_order); NaN unknown */
+    double pareto_k;       /* generalized Pareto shape of the largest |f/p| of the cell
+                              (core/pareto.h); NaN when not fitted */
 } mc_row;
 
 void mc_row_free(mc_row *row);

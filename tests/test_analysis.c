@@ -252,9 +252,24 @@ static void figures(void)
     mc_integrand_free(ig);
 }
 
+/* Drop the last field of the header line (name, with its newline) and of the
+ * one row of text. */
+static void drop_last_column(char *text, const char *name)
+{
+    char *old = strstr(text, name);
+    size_t cut = strlen(name) - 1; /* the newline stays */
+    memmove(old, old + cut, strlen(old + cut) + 1);
+    char *end = text + strlen(text) - 1; /* the row's newline */
+    *end = '\0';
+    char *last = strrchr(text, ',');
+    last[0] = '\n';
+    last[1] = '\0';
+}
+
 static void theory_column(void)
 {
     mc_row row = make_row("poly:k=2", "uniform", 16, 0.01, 5.0, 1.0 / 3.0, 0.1, -1.0);
+    row.pareto_k = 0.125;
     char *text = NULL;
     size_t len = 0;
     FILE *mem = open_memstream(&text, &len);
@@ -265,17 +280,22 @@ static void theory_column(void)
     size_t count = 0;
     mc_error err;
     mc_status s = mc_csv_parse("now.csv", text, len, &back, &count, &err);
-    check(s == MC_OK && count == 1 && back[0].theory_slope == -1.0,
-          "theory_slope is the last column and reads back (%g)", count ? back[0].theory_slope : 0);
+    check(s == MC_OK && count == 1 && back[0].theory_slope == -1.0 && back[0].pareto_k == 0.125,
+          "theory_slope and pareto_k, the last two columns, read back (%g, %g)",
+          count ? back[0].theory_slope : 0, count ? back[0].pareto_k : 0);
     for (size_t i = 0; i < count; i++)
         mc_row_free(&back[i]);
     free(back);
-    /* The same file without the column, as written before it existed. */
-    char *old = strstr(text, ",theory_slope\n");
-    memmove(old, old + strlen(",theory_slope"), strlen(old + strlen(",theory_slope")) + 1);
-    char *last = strrchr(text, ',');
-    last[0] = '\n';
-    last[1] = '\0';
+    /* The same file without pareto_k, then without theory_slope too, as
+     * written before they existed. */
+    drop_last_column(text, ",pareto_k\n");
+    s = mc_csv_parse("older.csv", text, strlen(text), &back, &count, &err);
+    check(s == MC_OK && count == 1 && back[0].theory_slope == -1.0 && isnan(back[0].pareto_k),
+          "a file without pareto_k reads, k-hat unknown: %s", s ? err.msg : "ok");
+    for (size_t i = 0; i < count; i++)
+        mc_row_free(&back[i]);
+    free(back);
+    drop_last_column(text, ",theory_slope\n");
     s = mc_csv_parse("old.csv", text, strlen(text), &back, &count, &err);
     check(s == MC_OK && count == 1 && isnan(back[0].theory_slope) && back[0].n == 16,
           "a file without theory_slope reads, the theory unknown: %s", s ? err.msg : "ok");

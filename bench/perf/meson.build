@@ -10,3 +10,4 @@ benchmark('geometry-load', executable('bench_geometry', 'bench_geometry.c', depe
 benchmark('samplers', executable('bench_samplers', 'bench_samplers.c', dependencies: mcvar_dep))
 benchmark('peers', executable('bench_peers', 'bench_peers.c', dependencies: mcvar_dep),
   timeout: 1800)
+benchmark('tail-keeper', executable('bench_tail', 'bench_tail.c', dependencies: mcvar_dep))
