@@ -22,8 +22,8 @@
 
 bool mc_tail_init(mc_tail *t, size_t capacity)
 {
-    *t = (mc_tail){.capacity = capacity};
-    t->heap = malloc((capacity ? capacity : 1) * sizeof *t->heap);
+    *t = (mc_tail){.capacity = capacity, .floor = -INFINITY};
+    t->heap = malloc(2 * (capacity ? capacity : 1) * sizeof *t->heap);
     return t->heap != NULL;
 }
 
@@ -35,45 +35,62 @@ void mc_tail_free(mc_tail *t)
     *t = (mc_tail){0};
 }
 
-static void sift_up(double *h, size_t i)
+static void swap(double *a, double *b)
 {
-    double x = h[i];
-    while (i > 0) {
-        size_t parent = (i - 1) / 2;
-        if (!(h[parent] > x))
-            break;
-        h[i] = h[parent];
-        i = parent;
-    }
-    h[i] = x;
+    double x = *a;
+    *a = *b;
+    *b = x;
 }
 
-static void sift_down(double *h, size_t count, size_t i)
+/* Move the k largest of v[0..n) to v[0..k), in no order (Hoare's selection,
+ * "Algorithm 65: FIND", 1961, with the median of three as pivot). */
+static void select_largest(double *v, size_t n, size_t k)
 {
-    double x = h[i];
-    for (;;) {
-        size_t child = 2 * i + 1;
-        if (child >= count)
-            break;
-        if (child + 1 < count && h[child + 1] < h[child])
-            child++;
-        if (!(h[child] < x))
-            break;
-        h[i] = h[child];
-        i = child;
+    size_t lo = 0, hi = n; /* the k-th largest lies in v[lo..hi) */
+    while (hi - lo > 1) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (v[mid] > v[lo])
+            swap(&v[mid], &v[lo]);
+        if (v[hi - 1] > v[lo])
+            swap(&v[hi - 1], &v[lo]);
+        if (v[mid] > v[hi - 1])
+            swap(&v[mid], &v[hi - 1]);
+        double pivot = v[hi - 1]; /* the median of the three */
+        size_t store = lo;
+        for (size_t i = lo; i < hi - 1; i++)
+            if (v[i] > pivot)
+                swap(&v[i], &v[store++]);
+        swap(&v[store], &v[hi - 1]); /* v[lo..store) > pivot = v[store] >= the rest */
+        if (store == k - 1 || store == k)
+            return;
+        if (store > k)
+            hi = store;
+        else
+            lo = store + 1;
     }
-    h[i] = x;
+}
+
+/* Keep the capacity largest of the buffer and raise the floor to the smallest
+ * of them: a value at or below the floor can never be among the largest. */
+static void compact(mc_tail *t)
+{
+    if (t->count <= t->capacity)
+        return;
+    select_largest(t->heap, t->count, t->capacity);
+    t->count = t->capacity;
+    double smallest = INFINITY;
+    for (size_t i = 0; i < t->count; i++)
+        smallest = fmin(smallest, t->heap[i]);
+    t->floor = t->capacity ? smallest : INFINITY;
 }
 
 static void keep(mc_tail *t, double a)
 {
-    if (t->count < t->capacity) {
-        t->heap[t->count] = a;
-        sift_up(t->heap, t->count++);
-    } else if (t->capacity > 0 && a > t->heap[0]) {
-        t->heap[0] = a;
-        sift_down(t->heap, t->count, 0);
-    }
+    if (!(a > t->floor) || !(a < INFINITY))
+        return;
+    t->heap[t->count++] = a;
+    if (t->count == 2 * t->capacity || t->capacity == 0)
+        compact(t);
 }
 
 void mc_tail_add_values(mc_tail *t, const double *values, size_t count)
@@ -81,23 +98,33 @@ void mc_tail_add_values(mc_tail *t, const double *values, size_t count)
     if (!t)
         return;
     t->seen += count;
+    /* Once the floor has risen almost every value is rejected; a block of 16
+     * is first tested as a whole (a comparison the compiler vectorizes: NaN
+     * compares false), and only a block with a candidate is looked at one by
+     * one. */
     size_t i = 0;
-    for (; i < count && t->count < t->capacity; i++) {
-        double a = fabs(values[i]);
-        if (a < INFINITY)
-            keep(t, a);
-    }
-    /* Once full, almost every value is rejected by one comparison with the
-     * smallest kept, held in a register (NaN compares false). */
-    double smallest = t->capacity ? t->heap[0] : INFINITY;
-    for (; i < count; i++) {
-        double a = fabs(values[i]);
-        if (a > smallest && a < INFINITY) {
-            t->heap[0] = a;
-            sift_down(t->heap, t->count, 0);
-            smallest = t->heap[0];
+#if defined(__GNUC__)
+    /* two lanes: the baseline x86-64 (SSE2) has them in every register */
+    typedef double vec_f64 __attribute__((vector_size(16)));
+    typedef int64_t vec_i64 __attribute__((vector_size(16)));
+    const vec_i64 magnitude = (vec_i64){0} + INT64_MAX; /* all but the sign bit */
+    for (; i + 16 <= count; i += 16) {
+        vec_i64 any = {0};
+        for (size_t j = 0; j < 16; j += 2) {
+            vec_i64 bits;
+            memcpy(&bits, values + i + j, sizeof bits);
+            bits &= magnitude;
+            vec_f64 a;
+            memcpy(&a, &bits, sizeof a);
+            any |= a > t->floor;
         }
+        if (any[0] | any[1])
+            for (size_t j = 0; j < 16; j++)
+                keep(t, fabs(values[i + j]));
     }
+#endif
+    for (; i < count; i++)
+        keep(t, fabs(values[i]));
 }
 
 void mc_tail_merge(mc_tail *to, const mc_tail *from)
@@ -115,6 +142,7 @@ static int by_value(const void *a, const void *b)
 
 const double *mc_tail_sort(mc_tail *t)
 {
+    compact(t);
     qsort(t->heap, t->count, sizeof *t->heap, by_value);
     return t->heap;
 }
@@ -122,7 +150,7 @@ const double *mc_tail_sort(mc_tail *t)
 size_t mc_pareto_tail_length(uint64_t samples)
 {
     double s = (double)samples;
-    return (size_t)ceil(fmin(0.2 * s, 3.0 * sqrt(s)));
+    return (size_t)ceil(fmin(fmin(0.2 * s, 3.0 * sqrt(s)), MC_PARETO_MAX_TAIL));
 }
 
 /* k(theta) = mean log(1 - theta z_i), z_i = x_i - u. */

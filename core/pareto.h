@@ -1,5 +1,5 @@
 /* pareto.h: the tail of a cell's sample contributions. A fixed-size keeper of
- * the largest |values| seen (a min-heap), and the generalized Pareto shape
+ * the largest |values| seen, and the generalized Pareto shape
  * estimate k-hat fitted to them as Pareto-smoothed importance sampling does
  * (Vehtari, Simpson, Gelman, Yao and Gabry, "Pareto Smoothed Importance
  * Sampling", JMLR 2024), by the estimator of Zhang and Stephens ("A New and
@@ -19,10 +19,14 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* The largest finite |values| offered: heap[0] is the smallest kept. */
+/* The largest finite |values| offered: a buffer of up to 2 capacity
+ * candidates above floor, cut back to the capacity largest (a selection, not
+ * a sort) whenever it fills, so that a value costs one comparison and an
+ * insertion O(1) amortized. */
 typedef struct mc_tail {
-    double *heap;
+    double *heap;  /* the candidates, count of them, in no order */
     size_t capacity, count;
+    double floor;  /* no value at or below it can be among the largest */
     uint64_t seen; /* values offered (finite or not) */
 } mc_tail;
 
@@ -38,7 +42,11 @@ void mc_tail_merge(mc_tail *to, const mc_tail *from);
 /* The kept values in increasing order (destroys the heap order of t). */
 const double *mc_tail_sort(mc_tail *t);
 
-/* PSIS's tail length for S draws: ceil(min(S / 5, 3 sqrt(S))). */
+/* PSIS's tail length for S draws, ceil(min(S / 5, 3 sqrt(S))), capped at
+ * MC_PARETO_MAX_TAIL: past S = 466,000 the fit's cost (it grows as L^(3/2))
+ * would exceed the sampling of a cheap integrand's cell, and L = 2048 values
+ * already give k-hat a standard error of (1 + k) / 45. */
+enum { MC_PARETO_MAX_TAIL = 2048 };
 size_t mc_pareto_tail_length(uint64_t samples);
 
 /* The PSIS diagnostic of a keeper holding at least mc_pareto_tail_length(seen)

@@ -1,6 +1,6 @@
 /* bench_uniform.c: what the harness costs. ns per sample of the `uniform`
  * estimator on poly:k=2 and genz-gaussian:d=4, through the whole harness
- * (mc_run_replicates: seeding, batches, indirect calls, thread timing), beside
+ * (mc_run_cell: seeding, batches, indirect calls, the tail keeper, the row), beside
  * (a) a hand-written loop with the same generator and the integrand inlined,
  * which computes the same estimate, and (b) GSL's gsl_monte_plain_integrate on
  * the same integrand. Prints both ratios; targets: harness / inline <= 1.25,
@@ -80,26 +80,30 @@ static double best_inline(inline_fn fn)
     return best * 1e9;
 }
 
-static double best_harness(const char *spec)
+/* ns per sample of `estimator` on spec at n through the whole cell a sweep
+ * runs (mc_run_cell: seeding, batches, indirect calls, the tail keeper and
+ * fit, the row's statistics), the best of REPEAT runs of m replicates. */
+static double best_cell(const char *spec, const char *estimator, uint64_t n, uint64_t m)
 {
     mc_integrand *ig;
     mc_estimator *est;
     mc_plan *plan;
     mc_error err;
     char why[256];
-    if (mc_integrand_create(spec, &ig, &err) || mc_estimator_create("uniform", &est, &err)) {
+    if (mc_integrand_create(spec, &ig, &err) || mc_estimator_create(estimator, &est, &err)) {
         fprintf(stderr, "%s\n", err.msg);
         return NAN;
     }
     mc_estimator_bind(est, ig, &plan, why, sizeof why);
     double best = INFINITY;
-    double out[M];
     for (int rep = 0; rep < REPEAT; rep++) {
-        mc_cell_options opt = {.n = N, .replicates = M, .seed = (uint64_t)rep, .threads = 1};
+        mc_cell_options opt = {.n = n, .replicates = m, .seed = (uint64_t)rep, .threads = 1};
+        mc_row row;
         double t0 = now();
-        mc_run_replicates(ig, est, plan, &opt, out, NULL, NULL, &err);
-        best = fmin(best, (now() - t0) / ((double)N * M));
-        sink = out[0];
+        mc_run_cell(ig, est, plan, &opt, &row, &err);
+        best = fmin(best, (now() - t0) / ((double)n * (double)m));
+        sink = row.mean;
+        mc_row_free(&row);
     }
     mc_estimator_free_plan(plan);
     mc_estimator_free(est);
@@ -138,11 +142,18 @@ int main(void)
     printf("%-30s %10s %10s %10s %14s %12s\n", "integrand", "harness", "inline", "gsl_plain",
            "harness/inline", "gsl/harness");
     for (size_t c = 0; c < 2; c++) {
-        double h = best_harness(cases[c].spec);
+        double h = best_cell(cases[c].spec, "uniform", N, M);
         double i = best_inline(cases[c].fn);
         double g = best_gsl(cases[c].gsl_f, cases[c].dim);
         printf("%-30s %8.2fns %8.2fns %8.2fns %14.3f %12.2f\n", cases[c].spec, h, i, g, h / i,
                g / h);
     }
+    /* stratified's fixed cost per estimate: the time of an estimate at n = 16
+     * less 16 samples at the per-sample cost of n = 65536. */
+    double small = best_cell("genz-gaussian:d=2", "stratified", 16, 1 << 14);
+    double large = best_cell("genz-gaussian:d=2", "stratified", 65536, 8);
+    printf("stratified on genz-gaussian:d=2: %.2f ns/sample at n = 16, %.2f at n = 65536: "
+           "fixed cost %.0f ns per estimate (target <= 100)\n", small, large,
+           16.0 * (small - large));
     return 0;
 }
