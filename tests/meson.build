@@ -1,22 +1,25 @@
 # One executable per topic; each states the theory it checks. Exit 77 = skipped.
 # Statistical tests use fixed seeds, so a pass or a fail is repeatable.
+# Suite 'slow': the tests that take more than about 3 s on 2 cores
+# (`meson test -C build --no-suite slow` runs the others).
 test_env = ['MCVAR=' + mcvar_exe.full_path()]
 test('core', executable('test_core', 'test_core.c', dependencies: mcvar_dep))
 test('estimators', executable('test_estimators', 'test_estimators.c', dependencies: mcvar_dep),
   timeout: 600)
 csv_untimed = executable('csv_untimed', 'csv_untimed.c', dependencies: mcvar_dep)
 test('cli', find_program('test_cli.sh'), args: [mcvar_exe, csv_untimed], timeout: 300)
-test('resume', find_program('test_resume.sh'), args: [mcvar_exe, csv_untimed], timeout: 600)
+test('resume', find_program('test_resume.sh'), args: [mcvar_exe, csv_untimed], timeout: 600,
+  suite: 'slow')
 subdir('fuzz')
 test('analysis', executable('test_analysis', 'test_analysis.c', dependencies: mcvar_dep))
 test('warps-chi2', executable('test_warps_chi2', 'test_warps_chi2.c', dependencies: mcvar_dep),
-  timeout: 600)
+  timeout: 600, suite: 'slow')
 test('warps-properties', executable('test_warps_properties', 'test_warps_properties.c',
-  dependencies: mcvar_dep), timeout: 300)
+  dependencies: mcvar_dep), timeout: 300, suite: 'slow')
 test('check', executable('test_check', 'test_check.c', dependencies: mcvar_dep),
   args: [meson.project_source_root() / 'reports/bounds/quick.csv'], timeout: 300)
 test('integrands', executable('test_integrands', 'test_integrands.c', dependencies: mcvar_dep),
-  timeout: 300)
+  timeout: 300, suite: 'slow')
 test('report', executable('test_report', 'test_report.c', dependencies: mcvar_dep),
   env: test_env, timeout: 300)
 test('variance-bounds', find_program('variance_bounds.sh'),
@@ -28,14 +31,14 @@ test('pixel', executable('test_pixel', 'test_pixel.c', dependencies: mcvar_dep),
 test('pbrt_parser', executable('test_pbrt_parser', 'test_pbrt_parser.c', dependencies: mcvar_dep),
   args: [meson.current_source_dir() / 'bad_scenes', meson.project_source_root() / 'scenes'])
 test('pixel-scenes', executable('test_pixel_scenes', 'test_pixel_scenes.c', dependencies: mcvar_dep),
-  timeout: 600)
+  timeout: 600, suite: 'slow')
 test('stability', executable('test_stability', 'test_stability.c', dependencies: mcvar_dep),
-  timeout: 600)
+  timeout: 600, suite: 'slow')
 test('pixel-mis', executable('test_pixel_mis', 'test_pixel_mis.c', dependencies: mcvar_dep),
   timeout: 300)
 test('bad-input', find_program('test_bad_input.sh'),
   args: [mcvar_exe, meson.current_source_dir() / 'bad_input', meson.current_source_dir() / 'bad_scenes',
-    meson.project_source_root() / 'reports/bounds/quick.csv'], timeout: 600)
+    meson.project_source_root() / 'reports/bounds/quick.csv'], timeout: 600, suite: 'slow')
 test('stability-pixel', executable('test_stability_pixel', 'test_stability_pixel.c',
   dependencies: mcvar_dep), timeout: 600)
 test('pixel-effects', executable('test_pixel_effects', 'test_pixel_effects.c', dependencies: mcvar_dep),

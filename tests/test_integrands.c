@@ -653,7 +653,7 @@ static void check_genz(void)
 typedef struct mc_case {
     const char *spec;
     const char *unbounded; /* techniques whose f/p is unbounded: no second-moment z-test */
-    size_t n;
+    size_t n; /* samples a technique, divided by the test scale (tests/check.h) */
 } mc_case;
 
 static const mc_case mc_cases[] = {
@@ -761,6 +761,7 @@ static void check_sampling(void)
         mc_integrand *ig = make(mcc->spec);
         if (!ig)
             continue;
+        size_t samples = (size_t)check_scaled((long)mcc->n, 10000);
         check(ig->n_techniques >= 1 && !strcmp(ig->techniques[0].name, "uniform") &&
                   ig->ctx_size <= MC_MAX_CTX && ig->dim_x <= MC_MAX_DIM_X &&
                   ig->d_outer <= MC_MAX_DIM_OUTER && ig->preferred_technique < ig->n_techniques,
@@ -773,7 +774,7 @@ static void check_sampling(void)
             mc_accum y1 = {0}, y2 = {0};
             double worst_pdf = 0.0;
             bool inside = true;
-            for (size_t i = 0; i < mcc->n; i++) {
+            for (size_t i = 0; i < samples; i++) {
                 double x[MC_MAX_DIM_X], pdf;
                 double y = one_sample(ig, t, &rng, ctx, x, &pdf, &counters);
                 mc_accum_add(&y1, y);
@@ -788,7 +789,7 @@ static void check_sampling(void)
             check(worst_pdf <= 1e-9 && inside,
                   "%s: %s: pdf() equals sample()'s pdf (worst rel %.1e) and points lie in the domain",
                   ig->canonical, tech->name, worst_pdf);
-            double n = (double)mcc->n;
+            double n = (double)samples;
             if (isfinite(tech->second_moment)) {
                 /* A floor of 1e-13 relative under the standard errors: an exact
                  * technique (f/p constant) has only rounding for a spread. */

@@ -194,6 +194,23 @@ static int lit_pixels(const char *scene, const mc_pixel_scene *ps, int max, int 
     return count;
 }
 
+/* At test scale K (tests/check.h) 1/K of the pixels, at least 8: of the grid
+ * (8 wide) those whose column - row is a multiple of K, of the lit ones every
+ * Kth. Each keeps its index in the full list, index[k], which seeds its pilot:
+ * a scaled run tests its pixels as the full run does. */
+static int thin_pixels(int n, bool grid, int *px, int *py, int *index)
+{
+    long k_scale = check_scale();
+    int stride = (int)(k_scale < n / 8 ? k_scale : n / 8 > 1 ? n / 8 : 1), kept = 0;
+    for (int k = 0; k < n; k++)
+        if (grid ? (k % 8 - k / 8 + 8 * stride) % stride == 0 : k % stride == 0) {
+            px[kept] = px[k];
+            py[kept] = py[k];
+            index[kept++] = k;
+        }
+    return kept;
+}
+
 static void test_scene(const char *scene, bool lit_only)
 {
     mc_error err;
@@ -207,7 +224,10 @@ static void test_scene(const char *scene, bool lit_only)
         n_est++;
     int px[MAX_PIXELS], py[MAX_PIXELS];
     int n_pix = lit_only ? lit_pixels(scene, ps, 96, px, py) : grid_pixels(ps, 8, 8, px, py);
-    printf("%s: %d pixels (%s)\n", scene, n_pix, lit_only ? "spread over the lit ones" : "an 8 x 8 grid");
+    int full = n_pix, index[MAX_PIXELS];
+    n_pix = thin_pixels(n_pix, !lit_only, px, py, index);
+    printf("%s: %d pixels (%s", scene, n_pix, lit_only ? "spread over the lit ones" : "an 8 x 8 grid");
+    printf(n_pix < full ? "; %d of its %d at test scale %ld)\n" : ")\n", n_pix, full, check_scale());
     double *ref = calloc((size_t)n_pix, sizeof *ref), *ref_var = calloc((size_t)n_pix, sizeof *ref_var);
     double *mean = calloc((size_t)n_pix * n_est, sizeof *mean);
     double *var = calloc((size_t)n_pix * n_est, sizeof *var);
@@ -228,7 +248,7 @@ static void test_scene(const char *scene, bool lit_only)
             double ess[MC_MAX_TECHNIQUES + 1];
             bool unreachable[MC_MAX_TECHNIQUES];
             bool black = fabs(ref[k]) == 0.0 && ref_var[k] == 0.0;
-            pilot(ig, black, ess, unreachable, 77 + (uint64_t)k);
+            pilot(ig, black, ess, unreachable, 77 + (uint64_t)index[k]);
             for (int e = 0; e < n_est; e++) {
                 /* MIS samples the mixture q (exactly so for the balance heuristic). */
                 bool ok = true;

@@ -4,22 +4,29 @@
 # DIR` finishes it, and the final sweep.csv equals an uninterrupted run's byte
 # for byte once the timing columns are zeroed. The kill moments come from a
 # fixed-seed sequence, so the test is repeatable; the waits only choose when
-# to kill, they stand in for no work.
+# to kill, they stand in for no work. MCVAR_TEST_SCALE=K (tests/check.h)
+# divides the replicates of the sweep by K (at least 4).
 # Usage: test_resume.sh MCVAR CSV_UNTIMED [TRIALS]
 set -u
 mcvar=$1 untimed=$2 trials=${3:-6}
+scale=${MCVAR_TEST_SCALE:-1}
+case "$scale" in
+[1-9] | [1-9][0-9] | [1-9][0-9][0-9] | 1000) ;;
+*) echo "MCVAR_TEST_SCALE='$scale': expected a whole number from 1 to 1000" && exit 1 ;;
+esac
+replicates=$((48 / scale > 4 ? 48 / scale : 4))
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 passed=0 failed=0
 ok() { echo "ok   $*"; passed=$((passed + 1)); }
 bad() { echo "FAIL $*"; failed=$((failed + 1)); }
 
-args=(-i poly:k=2 -i genz-gaussian:d=2 -i occluders -i phong -i separable -n 64..16384 -m 48 -s 11 -t 2)
+args=(-i poly:k=2 -i genz-gaussian:d=2 -i occluders -i phong -i separable -n 64..16384 -m "$replicates" -s 11 -t 2)
 start=$(date +%s%N)
 "$mcvar" sweep "${args[@]}" -o "$tmp/full" 2>/dev/null || bad "the uninterrupted sweep failed"
 full_ms=$((($(date +%s%N) - start) / 1000000))
 "$untimed" "$tmp/full/sweep.csv" >"$tmp/full.txt"
-echo "# uninterrupted sweep: $(($(wc -l <"$tmp/full.txt") - 1)) cells in ${full_ms} ms"
+echo "# uninterrupted sweep: $(($(wc -l <"$tmp/full.txt") - 1)) cells of $replicates replicates in ${full_ms} ms"
 
 RANDOM=20261212
 for trial in $(seq 1 "$trials"); do

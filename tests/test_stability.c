@@ -15,8 +15,11 @@
  * variance formula loses every digit, a float sum stalls at 2^24, ...).
  *
  * Case 13 streams 1e9 values through mc_accum_add (about 7 s at -O2); under
- * AddressSanitizer or without optimization it streams 1e8, under valgrind
- * 1e7, and says so. */
+ * AddressSanitizer or without optimization it streams 1e8, and says so. At
+ * test scale K (MCVAR_TEST_SCALE, tests/check.h) it streams 1/K^2 of that (the
+ * suite's largest loop), cases 15 and 16 use n = 4096/K samples a replicate
+ * (the replicate count, which the flags are decided on, stays), and the
+ * report-only seeds of case 16 are left out. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -49,18 +52,6 @@
 #endif
 #ifndef SANITIZED
 #define SANITIZED 0
-#endif
-
-/* Under valgrind (CI's memcheck stage) case 13 is scaled down too; the header
- * comes with Debian's valgrind package. */
-#if defined(__has_include)
-#if __has_include(<valgrind/valgrind.h>)
-#include <valgrind/valgrind.h>
-#define UNDER_VALGRIND() RUNNING_ON_VALGRIND
-#endif
-#endif
-#ifndef UNDER_VALGRIND
-#define UNDER_VALGRIND() 0
 #endif
 
 static const double pi = 3.14159265358979323846;
@@ -1037,9 +1028,10 @@ static void case_welford_1e9(void)
 #endif
     if (why_fewer)
         count = 100000000ull;
-    if (UNDER_VALGRIND()) {
-        why_fewer = "running under valgrind";
-        count = 10000000ull;
+    uint64_t k_scale = (uint64_t)check_scale();
+    if (k_scale > 1) {
+        why_fewer = "at test scale K (MCVAR_TEST_SCALE), 1/K^2 of the values";
+        count /= k_scale * k_scale;
     }
     case_header(13, "1e9 values of mean 1e8 and spread 1 (1e8 + sqrt(12) (u - 1/2)), streamed "
                     "through mc_accum_add",
@@ -1140,6 +1132,10 @@ static void case_unreliable_variance(void)
                 "variance does not exist",
                 "variance_unreliable == 1 in every cell; and == 0 for poly:k=2, "
                 "inverse-power:p=0.2 (finite fourth moment) and genz-gaussian:d=2");
+    const uint64_t n = (uint64_t)check_scaled(4096, 256);
+    if (n < 4096)
+        printf("  note: at test scale %ld, n = %llu in cases 15 and 16\n", check_scale(),
+               (unsigned long long)n);
     const double ps[] = {0.5, 0.6, 0.75, 0.9};
     int kurtosis_only = 0, cells = 0;
     for (int k = 0; k < 4; k++)
@@ -1147,7 +1143,7 @@ static void case_unreliable_variance(void)
             char spec[64];
             snprintf(spec, sizeof spec, "inverse-power:p=%g", ps[k]);
             mc_row row;
-            if (!run_cell(spec, "uniform", 4096, 1024, seed, &row))
+            if (!run_cell(spec, "uniform", n, 1024, seed, &row))
                 continue;
             double kappa = row.kurtosis + 3, m = (double)row.replicates;
             kurtosis_only += (kappa - (m - 3) / (m - 1)) / m > 0.25;
@@ -1164,7 +1160,7 @@ static void case_unreliable_variance(void)
     for (int k = 0; k < 3; k++)
         for (uint64_t seed = 1; seed <= 2; seed++) {
             mc_row row;
-            if (!run_cell(calm[k][0], calm[k][1], 4096, 1024, seed, &row))
+            if (!run_cell(calm[k][0], calm[k][1], n, 1024, seed, &row))
                 continue;
             check(!row.variance_unreliable, "%s %s, seed %llu: not flagged (excess kurtosis %.3g)",
                   calm[k][0], calm[k][1], (unsigned long long)seed, row.kurtosis);
@@ -1184,7 +1180,7 @@ static void case_unreliable_variance(void)
             char spec[64];
             snprintf(spec, sizeof spec, "inverse-power:p=%g,s=%g", heavy[k][0], heavy[k][1]);
             mc_row row;
-            if (!run_cell(spec, "importance:technique=power", 4096, 1024, seed, &row))
+            if (!run_cell(spec, "importance:technique=power", n, 1024, seed, &row))
                 continue;
             check(row.variance_unreliable && row.nonfinite == 0,
                   "%s power, seed %llu: flagged %d (excess kurtosis %.3g)", spec,
@@ -1195,16 +1191,16 @@ static void case_unreliable_variance(void)
     for (int k = 0; k < 2; k++)
         for (uint64_t seed = 1; seed <= 2; seed++) {
             mc_row row;
-            if (!run_cell(bounded[k], "importance:technique=power", 4096, 1024, seed, &row))
+            if (!run_cell(bounded[k], "importance:technique=power", n, 1024, seed, &row))
                 continue;
             check(!row.variance_unreliable && row.nonfinite == 0,
                   "%s power, seed %llu: not flagged (variance %.3g)", bounded[k],
                   (unsigned long long)seed, row.variance);
             mc_row_free(&row);
         }
-    if (UNDER_VALGRIND()) {
-        printf("  (under valgrind the 10 seeds of inverse-power:p=0.6,s=0.3, reported only, are "
-               "left out)\n");
+    if (check_scale() > 1) {
+        printf("  (at test scale %ld the 10 seeds of inverse-power:p=0.6,s=0.3, reported only, "
+               "are left out)\n", check_scale());
         return;
     }
     int flagged = 0;

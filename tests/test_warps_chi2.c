@@ -1,7 +1,7 @@
 /* test_warps_chi2.c: chi-square goodness of fit of every warp, modelled on
  * Mitsuba 3's ChiSquareTest (mitsuba/python/chi2.py).
  *
- * Theory. Draw N = 1e6 samples, bin them on the warp's chart (core/warp_table.h:
+ * Theory. Draw N = 1e6 samples (1e6 / MCVAR_TEST_SCALE, tests/check.h), bin them on the warp's chart (core/warp_table.h:
  * a map of its domain onto [0,1]^2 chosen so that narrow lobes and cones fill
  * it) into 51 x 101 cells, and integrate the pdf over each cell (4 x 4
  * Gauss-Legendre points per cell in chart coordinates, where the density is
@@ -36,7 +36,8 @@
 #include "core/warp_table.h"
 #include "tests/check.h"
 
-enum { N_SAMPLES = 1000000, QUADRATURE_ORDER = 4 };
+enum { QUADRATURE_ORDER = 4 };
+static long n_samples; /* 1e6, divided by the test scale */
 static const double alpha = 0.01;
 static const double min_expected = 5.0;
 static const uint64_t seed = 20240603;
@@ -134,7 +135,7 @@ static double run_warp(const chi2_case *c, mc_chi2_result *r, uint64_t *outside)
     mc_rng rng;
     mc_rng_for_replicate(&rng, seed, ws.spec, 0, MC_STREAM_SAMPLES);
     *outside = 0;
-    for (int k = 0; k < N_SAMPLES; k++) {
+    for (long k = 0; k < n_samples; k++) {
         double pdf;
         mc_vec3 x = mc_warp_sample(&ws, &rng, &pdf, NULL);
         long cell = mc_warp_cell(&wp, x, ns, nt);
@@ -150,7 +151,7 @@ static double run_warp(const chi2_case *c, mc_chi2_result *r, uint64_t *outside)
         return 0.0;
     }
     for (int k = 0; k < cells; k++)
-        expected[k] *= N_SAMPLES;
+        expected[k] *= (double)n_samples;
     mc_chi2_pooled(observed, expected, (size_t)cells, min_expected, r);
     free(observed);
     free(expected);
@@ -182,10 +183,10 @@ static double run_discrete(discrete_kind kind, mc_chi2_result *r)
     for (int i = 0; i < N_WEIGHTS; i++)
         total += weights[i];
     for (int c = 0; c < cells; c++)
-        expected[c] = N_SAMPLES * weights[c / sub] / total / sub;
+        expected[c] = (double)n_samples * weights[c / sub] / total / sub;
     mc_rng rng;
     mc_rng_for_replicate(&rng, seed, "discrete", (uint64_t)kind, MC_STREAM_SAMPLES);
-    for (int k = 0; k < N_SAMPLES; k++) {
+    for (long k = 0; k < n_samples; k++) {
         double u = mc_rng_double(&rng), pmf, ur;
         long cell;
         if (kind == CONTINUOUS_CDF) {
@@ -212,11 +213,12 @@ int main(void)
     const char *discrete_names[] = {"alias table: (bin, u_remapped)",
                                     "distribution1d discrete: (bin, u_remapped)",
                                     "distribution1d continuous: x"};
+    n_samples = check_scaled(1000000, 1000);
     double m = (double)COUNT(good_cases) + 3.0;
     double level = mc_sidak(alpha, m);
-    printf("chi-square goodness of fit, %d samples a case, %d x %d cells, pooled below %g;\n"
+    printf("chi-square goodness of fit, %ld samples a case, %d x %d cells, pooled below %g;\n"
            "family-wise alpha %g over %.0f cases (Sidak): reject when p < %.3g\n",
-           N_SAMPLES, MC_WARP_CHART_NS, MC_WARP_CHART_NT, min_expected, alpha, m, level);
+           n_samples, MC_WARP_CHART_NS, MC_WARP_CHART_NT, min_expected, alpha, m, level);
 
     for (size_t i = 0; i < COUNT(good_cases); i++) {
         mc_chi2_result r;

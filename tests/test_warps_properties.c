@@ -8,10 +8,11 @@
  *   chart's Jacobian, which that integral relies on, is checked against
  *   central differences of the chart map (|dx/ds x dx/dt|) within 1e-5 relative
  *   at 16 interior points.
- * - Consistency: at 1e5 random u and at the 9 edge points u_i in
- *   {0, 0.5, 1 - 2^-53}, pdf(sample(u)) equals the pdf the sampler returned
- *   within 1e-6 relative (or 1e-15 absolute, for samples on a support boundary
- *   where the pdf is 0 and the direction is only known to 1e-16).
+ * - Consistency: at 1e5 random u (1e5/K at test scale K, tests/check.h) and at
+ *   the 9 edge points u_i in {0, 0.5, 1 - 2^-53}, pdf(sample(u)) equals the
+ *   pdf the sampler returned within 1e-6 relative (or 1e-15 absolute, for
+ *   samples on a support boundary where the pdf is 0 and the direction is only
+ *   known to 1e-16).
  * - Inversion: invert(sample(u)) = u within 1e-5 (the azimuth modulo 1, and
  *   not compared at u0 = 0 where polar maps put the pole and the azimuth is
  *   undefined).
@@ -30,7 +31,8 @@
  *   alias table's columns add up to the pmf exactly (to 1e-12); u_remapped in
  *   [0, 1); invalid weights are refused.
  * The one statistical check, the mean number of pairs rejection draws (4/pi,
- * geometric with p = pi/4), is a two-sided z-test at alpha = 0.01. */
+ * geometric with p = pi/4), is a two-sided z-test at alpha = 0.01 on 1e7 samples
+ * (1e7/K). */
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
@@ -44,7 +46,7 @@
 #include "core/warp_table.h"
 #include "tests/check.h"
 
-enum { N_RANDOM = 100000, ORDER = 8, N_JACOBIAN = 16 };
+enum { ORDER = 8, N_JACOBIAN = 16 };
 static const double pi = 3.14159265358979323846;
 static const double one_minus_epsilon = 0x1.fffffffffffffp-1;
 static const uint64_t seed = 977;
@@ -215,7 +217,7 @@ static void test_warp(const char *spec)
 
     sample_stats st = {0};
     bool stream = w.type->sample == NULL;
-    for (int k = 0; k < N_RANDOM; k++) {
+    for (long k = 0, n_random = check_scaled(100000, 1000); k < n_random; k++) {
         mc_vec2 u = {mc_rng_double(&rng), mc_rng_double(&rng)};
         check_sample(&w, u, stream, &rng, false, &st);
     }
@@ -472,7 +474,7 @@ static void test_rejection(void)
 
     mc_rng rng;
     mc_rng_seed(&rng, seed + 2);
-    const int n = 10000000;
+    const int n = (int)check_scaled(10000000, 100000);
     double sum = 0.0;
     int outside = 0;
     mc_warp w;
