@@ -120,8 +120,8 @@ done <"$corpus/commands.txt"
 # ---- running them -----------------------------------------------------------
 # the first three lines of a text, each cut to WIDTH bytes
 head_of() {
-  local rest=$1 width=$2 out="" line k
-  for k in 1 2 3; do
+  local rest=$1 width=$2 out="" line _
+  for _ in 1 2 3; do
     line=${rest%%$'\n'*}
     out+="${out:+$'\n'}${line:0:width}"
     [[ $rest == *$'\n'?* ]] || break
