@@ -6,7 +6,7 @@
  * 2. The samples follow pdf: Pearson's chi-square over a (cos theta, phi) grid
  *    about the normal, expected counts by 2-D quadrature of pdf per bin (bins
  *    with fewer than 5 expected pooled), alpha = 1e-3 with a Sidak correction
- *    over the cases. A sampler checked against a deliberately wrong pdf (the
+ *    over the cases; 4e5 samples a case (4e5/K at test scale K, tests/check.h). A sampler checked against a deliberately wrong pdf (the
  *    Phong exponent 20% high) must be rejected, so the test can fail.
  * 3. Energy: the normalized Phong lobe at normal incidence reflects exactly ks,
  *    int f_s cos theta dw = ks (n + 2)/(2 pi) int cos^(n+1) dw = ks, and Lambert
@@ -177,9 +177,10 @@ int main(void)
 
     /* 2. chi-square goodness of fit */
     double level = mc_sidak(alpha, n_mats * n_thetas + 1);
+    int samples = (int)check_scaled(400000, 10000);
     for (int k = 0; k < n_mats; k++)
         for (int t = 0; t < n_thetas; t++) {
-            double p = chi2_pvalue(&mats[k], &mats[k], tilted(thetas[t]), 400000,
+            double p = chi2_pvalue(&mats[k], &mats[k], tilted(thetas[t]), samples,
                                    1000 + 10 * (uint64_t)k + (uint64_t)t);
             printf("material %d, theta_o %.1f: ", k, thetas[t]);
             check(p > level, "chi-square p-value %.3g above the Sidak level %.3g", p, level);
@@ -187,7 +188,7 @@ int main(void)
     {
         mc_material wrong = mats[2];
         wrong.exponent *= 1.2;
-        double p = chi2_pvalue(&mats[2], &wrong, tilted(0.6), 400000, 77);
+        double p = chi2_pvalue(&mats[2], &wrong, tilted(0.6), samples, 77);
         printf("deliberately wrong pdf (exponent +20%%): ");
         check(p < level, "chi-square p-value %.3g below the Sidak level %.3g: rejected", p, level);
     }
