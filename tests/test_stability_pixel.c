@@ -176,6 +176,7 @@ static void scene_cells(const char *scene, const char *channel, const double *re
 {
     bool finite = true;
     int cells = 0;
+    n = (uint64_t)check_scaled((long)n, 64); /* n/K at test scale K (tests/check.h) */
     for (int k = 0; k < N_PIXELS; k++) {
         mc_integrand *ig = pixel_channel(scene, pixels[k][0], pixels[k][1], channel);
         if (!ig)
