@@ -336,6 +336,29 @@ static double option_alpha(const mc_check_options *opt)
     return opt && opt->alpha > 0.0 ? opt->alpha : MC_CHECK_ALPHA;
 }
 
+/* The rows no bound names, each as one line of text for the printout. */
+static mc_status unbounded_rows(const mc_row *rows, size_t count, const bool *covered,
+                                mc_check_result *out, mc_error *err)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < count; i++)
+        k += !covered[i];
+    out->unbounded = calloc(k ? k : 1, sizeof *out->unbounded);
+    if (!out->unbounded)
+        return mc_error_set(err, MC_EIO, "out of memory");
+    for (size_t i = 0; i < count; i++) {
+        if (covered[i])
+            continue;
+        mc_strbuf line = {0};
+        mc_strbuf_printf(&line, "%s on %s at n = %llu", rows[i].estimator, rows[i].integrand,
+                         (unsigned long long)rows[i].n);
+        if (!line.data)
+            return mc_error_set(err, MC_EIO, "out of memory");
+        out->unbounded[out->unbounded_count++] = line.data;
+    }
+    return MC_OK;
+}
+
 mc_status mc_check_rows(const mc_bounds *b, const mc_row *rows, size_t count,
                         const mc_check_options *opt, mc_check_result *out, mc_error *err)
 {
@@ -344,9 +367,11 @@ mc_status mc_check_rows(const mc_bounds *b, const mc_row *rows, size_t count,
         return s;
     const mc_row **mine = calloc(b->count ? b->count : 1, sizeof *mine);
     const mc_row **theirs = calloc(b->count ? b->count : 1, sizeof *theirs);
-    if (!mine || !theirs) {
+    bool *covered = calloc(count ? count : 1, sizeof *covered);
+    if (!mine || !theirs || !covered) {
         free(mine);
         free(theirs);
+        free(covered);
         return mc_error_set(err, MC_EIO, "out of memory");
     }
     for (size_t i = 0; i < b->count; i++) {
@@ -355,6 +380,17 @@ mc_status mc_check_rows(const mc_bounds *b, const mc_row *rows, size_t count,
         theirs[i] = x->other ? find_row(rows, count, x->integrand, x->other, x->n) : NULL;
         if (mine[i] && (x->kind == MC_BOUND_VARIANCE || theirs[i]))
             out->tests += tests_of(x, mine[i]);
+        if (mine[i])
+            covered[mine[i] - rows] = true;
+        if (theirs[i])
+            covered[theirs[i] - rows] = true;
+    }
+    s = unbounded_rows(rows, count, covered, out, err);
+    free(covered);
+    if (s) {
+        free(mine);
+        free(theirs);
+        return s;
     }
     out->level = mc_sidak(out->alpha, out->tests ? (double)out->tests : 1.0);
     for (size_t i = 0; i < b->count; i++) {
@@ -363,6 +399,7 @@ mc_status mc_check_rows(const mc_bounds *b, const mc_row *rows, size_t count,
         judge(&b->items[i], mine[i], theirs[i], out->level, &v->run[0]);
         conclude(v);
         out->failures += v->fail;
+        out->missing += v->missing;
     }
     free(mine);
     free(theirs);
@@ -476,6 +513,7 @@ mc_status mc_check_run(const mc_bounds *b, const mc_check_options *opt, mc_cell_
         }
         conclude(v);
         out->failures += v->fail;
+        out->missing += v->missing;
     }
     cell_set_free(&set);
     return s;
@@ -486,6 +524,9 @@ void mc_check_result_free(mc_check_result *r)
     if (!r)
         return;
     free(r->verdicts);
+    for (size_t i = 0; i < r->unbounded_count; i++)
+        free(r->unbounded[i]);
+    free(r->unbounded);
     *r = (mc_check_result){0};
 }
 
@@ -543,7 +584,7 @@ void mc_check_print(FILE *out, const char *bounds_path, const mc_bounds *b,
 {
     for (size_t i = 0; i < r->count; i++) {
         const mc_verdict *v = &r->verdicts[i];
-        if (!v->fail)
+        if (!v->fail || v->missing)
             continue;
         const mc_bound *x = &b->items[i];
         if (x->kind == MC_BOUND_VARIANCE)
@@ -553,11 +594,6 @@ void mc_check_print(FILE *out, const char *bounds_path, const mc_bounds *b,
             fprintf(out, "FAIL %s:%d: ordering: variance of %s <= %s on %s at n = %llu:",
                     bounds_path, x->line, x->estimator, x->other, x->integrand,
                     (unsigned long long)x->n);
-        if (v->missing) {
-            fprintf(out, " the sweep has no row for %s\n",
-                    x->kind == MC_BOUND_ORDERING ? "one of these cells" : "this cell");
-            continue;
-        }
         const char *variance_failure = x->tail_class == MC_TAIL_LIGHT
                                            ? " variance above its bound"
                                            : " tail heavier than the baseline's";
@@ -567,6 +603,29 @@ void mc_check_print(FILE *out, const char *bounds_path, const mc_bounds *b,
         print_run(out, x, &v->run[0], r->double_run ? "first run" : "the sweep's row");
         if (v->runs == 2)
             print_run(out, x, &v->run[1], "re-run on a fresh block of seeds");
+    }
+    if (r->missing) {
+        fprintf(out, "missing: %zu bounded cell%s absent from the sweep (each fails):\n",
+                r->missing, r->missing == 1 ? "" : "s");
+        for (size_t i = 0; i < r->count; i++) {
+            const mc_bound *x = &b->items[i];
+            if (!r->verdicts[i].missing)
+                continue;
+            if (x->kind == MC_BOUND_VARIANCE)
+                fprintf(out, "  %s:%d: %s on %s at n = %llu\n", bounds_path, x->line,
+                        x->estimator, x->integrand, (unsigned long long)x->n);
+            else
+                fprintf(out, "  %s:%d: ordering %s <= %s on %s at n = %llu\n", bounds_path,
+                        x->line, x->estimator, x->other, x->integrand,
+                        (unsigned long long)x->n);
+        }
+    }
+    if (r->unbounded_count) {
+        fprintf(out, "unbounded: %zu row%s of the sweep that no bound covers (--strict fails on "
+                     "them):\n",
+                r->unbounded_count, r->unbounded_count == 1 ? "" : "s");
+        for (size_t i = 0; i < r->unbounded_count; i++)
+            fprintf(out, "  %s\n", r->unbounded[i]);
     }
     if (r->double_run)
         fprintf(out, "mcvar check: %zu of %zu bounds failed; %zu tests at family-wise "

@@ -66,7 +66,11 @@ typedef struct mc_check_result {
     double alpha;          /* family-wise false-alarm rate */
     double level;          /* per test and run */
     bool double_run;       /* a failing cell was to be re-run */
-    size_t failures;       /* bounds that fail */
+    size_t failures;       /* bounds that fail (missing ones included) */
+    size_t missing;        /* bounds whose rows the sweep lacks */
+    char **unbounded;      /* sweep mode: "ESTIMATOR on INTEGRAND at n = N" of each row
+                              that no bound names, in the sweep's order */
+    size_t unbounded_count;
 } mc_check_result;
 
 typedef struct mc_check_options {
@@ -76,7 +80,9 @@ typedef struct mc_check_options {
 } mc_check_options;
 
 /* Judge the rows of a sweep as they stand (one run, no re-run). A bound whose
- * row is absent fails as missing. Caller frees out with mc_check_result_free. */
+ * row is absent fails as missing; a row that no bound names is listed as
+ * unbounded (`mcvar check --strict` fails on it). Caller frees out with
+ * mc_check_result_free. */
 mc_status mc_check_rows(const mc_bounds *b, const mc_row *rows, size_t count,
                         const mc_check_options *opt, mc_check_result *out, mc_error *err);
 
@@ -93,7 +99,9 @@ mc_status mc_check_run(const mc_bounds *b, const mc_check_options *opt, mc_cell_
 
 void mc_check_result_free(mc_check_result *r);
 
-/* Print every failing bound with its figures, then a summary line. */
+/* Print every failing bound with its figures, the missing cells (one count
+ * line, then one line each), the unbounded rows (likewise), then a summary
+ * line. */
 void mc_check_print(FILE *out, const char *bounds_path, const mc_bounds *b,
                     const mc_check_result *r);
 

@@ -19,7 +19,7 @@ test('warps-chi2', executable('test_warps_chi2', 'test_warps_chi2.c', dependenci
 test('warps-properties', executable('test_warps_properties', 'test_warps_properties.c',
   dependencies: mcvar_dep), timeout: 300)
 test('check', executable('test_check', 'test_check.c', dependencies: mcvar_dep),
-  args: [meson.project_source_root() / 'reports/bounds/quick.csv'], timeout: 300)
+  args: [meson.project_source_root() / 'reports/bounds/quick.csv'], env: test_env, timeout: 300)
 test('integrands', executable('test_integrands', 'test_integrands.c', dependencies: mcvar_dep),
   timeout: 300)
 test('report', executable('test_report', 'test_report.c', dependencies: mcvar_dep),

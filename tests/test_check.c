@@ -17,6 +17,9 @@
  *    binomial test accepts it. With the bounds set 20% below the true variance
  *    the same count is far above the stated rate and the binomial test rejects
  *    it, so the false-alarm check can fail.
+ *  - Coverage: a sweep row that no bound names is listed as unbounded and
+ *    fails nothing, except under `mcvar check --strict` (exit 1); the cells a
+ *    short sweep lacks are counted as missing.
  *  - Tail classes: a bounds file with the tail columns reads back with its
  *    classes, one without them reads as light, a heavy row without its k-hat
  *    is an error; sweep.csv without its last column (pareto_k) reads as NaN.
@@ -30,6 +33,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "bench/harness/driver.h"
@@ -287,6 +291,54 @@ static mc_status judge_csv(const mc_bounds *b, const mc_row *rows, size_t count,
     return s;
 }
 
+/* A sweep with one more row than the bounds name (the last cell at another
+ * n): the row is listed as unbounded, the check passes without --strict and
+ * fails (exit 1) with it. */
+static void unbounded_rows(const char *bounds_path, const mc_bounds *b, const mc_row *rows,
+                           size_t count)
+{
+    if (!count)
+        return;
+    mc_row *more = calloc(count + 1, sizeof *more);
+    memcpy(more, rows, count * sizeof *more);
+    more[count] = rows[count - 1];
+    more[count].n = rows[count - 1].n * 2 + 1;
+    mc_check_result r = {0};
+    mc_error err = {{0}};
+    mc_status s = judge_csv(b, more, count + 1, "extra.csv", &r, &err);
+    char want[512];
+    snprintf(want, sizeof want, "%s on %s at n = %llu", more[count].estimator,
+             more[count].integrand, (unsigned long long)more[count].n);
+    check(s == MC_OK && r.failures == 0 && r.unbounded_count == 1 && !strcmp(r.unbounded[0], want),
+          "a row no bound covers is listed as unbounded (%zu: %s) and fails no bound (%zu)",
+          r.unbounded_count, r.unbounded_count ? r.unbounded[0] : "none", r.failures);
+    mc_check_result_free(&r);
+    free(more);
+
+    const char *mcvar = getenv("MCVAR");
+    if (!check(mcvar != NULL, "MCVAR (the mcvar binary) is set"))
+        return;
+    char cmd[3000];
+    int rc[2];
+    for (int strict = 0; strict < 2; strict++) {
+        snprintf(cmd, sizeof cmd, "'%s' check --bounds '%s' %s '%s' >'%s' 2>&1", mcvar,
+                 bounds_path, strict ? "--strict" : "", tmp_path("extra.csv"),
+                 tmp_path("extra.out"));
+        int status = system(cmd);
+        rc[strict] = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    }
+    FILE *f = fopen(tmp_path("extra.out"), "r");
+    char text[8192] = "";
+    size_t len = f ? fread(text, 1, sizeof text - 1, f) : 0;
+    text[len] = 0;
+    if (f)
+        fclose(f);
+    check(rc[0] == 0 && rc[1] == 1 && strstr(text, "unbounded: 1 row") && strstr(text, want),
+          "mcvar check on it: exit %d, with --strict exit %d (want 0, 1); prints "
+          "\"unbounded: 1 row\" and the row: %s",
+          rc[0], rc[1], strstr(text, want) ? "yes" : "no");
+}
+
 static void committed_bounds(const char *path)
 {
     mc_bounds b;
@@ -368,9 +420,12 @@ static void committed_bounds(const char *path)
     size_t missing = 0;
     for (size_t i = 0; !s && i < r.count; i++)
         missing += r.verdicts[i].missing;
-    check(s == MC_OK && missing > 0, "a sweep without one of the cells fails it as missing (%zu)",
-          missing);
+    check(s == MC_OK && missing > 0 && r.missing == missing,
+          "a sweep without one of the cells fails it as missing (%zu, counted %zu)", missing,
+          r.missing);
     mc_check_result_free(&r);
+
+    unbounded_rows(path, &b, rows, count);
     free_rows(rows, count);
     mc_bounds_free(&b);
 }

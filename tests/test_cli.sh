@@ -79,7 +79,7 @@ declare -A accepted=(
   [render]="-e --spp -m -s -t -o --reference"
   [reference]="--spp -m -e -s -t -o"
   [info]="--spp"
-  [check]="--bounds --alpha -t --block"
+  [check]="--bounds --alpha -t --block --strict"
   [bounds]="--headroom -o -m -s --orderings --ordering-ratio"
 )
 "$mcvar" --help >"$tmp/top" 2>"$tmp/top.err"

@@ -1,4 +1,5 @@
-/* cmd_check.c: `mcvar check --bounds FILE [SWEEP.csv] [--alpha A] [-t THREADS] [--block K]`.
+/* cmd_check.c: `mcvar check --bounds FILE [SWEEP.csv] [--alpha A] [-t THREADS] [--block K]
+ * [--strict]`.
  *
  * With SWEEP.csv it judges that file as it stands: every bound must find its
  * row, and each test runs once at the Sidak level. Without it, it runs the
@@ -7,7 +8,9 @@
  * a test fails only if it fails on both runs (reports/check.c gives the
  * levels and the false-alarm rate). --block K starts from the K-th fresh seed
  * block instead of the bounds' own seeds (the re-run uses K + 1), for studies
- * of the false-alarm rate. Exit 0 when every bound holds, 1 when any fails, 2
+ * of the false-alarm rate. Rows of SWEEP.csv that no bound names are listed as
+ * unbounded; --strict fails on them. Exit 0 when every bound holds, 1 when any
+ * fails (or, with --strict, when a row is unbounded), 2
  * for a usage or input error, 3 for a runtime failure. */
 #include "bench/cli/commands.h"
 
@@ -92,6 +95,9 @@ static const mc_cli_option check_options[] = {
     {"--block", "K", "0, the bounds' own seeds",
      "run the cells on fresh seed block K instead (the re-run of a failing bound uses K + 1), "
      "for studies of the false-alarm rate; 0 to 2^24 - 2", 0},
+    {"--strict", NULL, NULL,
+     "also fail (exit 1) when SWEEP.csv has rows that no bound covers (they are always listed "
+     "as unbounded)", 0},
     {NULL, NULL, NULL, NULL, 0},
 };
 
@@ -105,8 +111,10 @@ const mc_cli_command mc_cli_check = {
                "and each test runs once. Without it, it runs the cells the bounds name (their "
                "n, replicates and seed) and re-runs the cells of a failing bound on a fresh "
                "block of seeds; a bound fails only if it fails on both runs. It prints every "
-               "failing bound with its figures, then a summary line. Exit 0 when every bound "
-               "holds, 1 when any fails.",
+               "failing bound with its figures, the bounded cells missing from the sweep (a "
+               "count, then each), the sweep's rows that no bound covers (\"unbounded: N "
+               "rows\", then each), then a summary line. Exit 0 when every bound holds, 1 "
+               "when any fails or, with --strict, when a row is unbounded.",
     .run = mc_cmd_check,
 };
 
@@ -115,6 +123,7 @@ int mc_cmd_check(int argc, char **argv)
     const char *bounds_path = NULL, *sweep_path = NULL;
     double alpha = MC_CHECK_ALPHA;
     uint64_t block = 0;
+    bool strict = false;
     int threads = mc_cli_default_threads();
     for (int i = 1; i < argc; i++) {
         const mc_cli_option *o;
@@ -132,6 +141,8 @@ int mc_cmd_check(int argc, char **argv)
             sweep_path = value;
         } else if (!strcmp(o->name, "--bounds")) {
             bounds_path = value;
+        } else if (!strcmp(o->name, "--strict")) {
+            strict = true;
         } else if (!strcmp(o->name, "--alpha")) {
             if (!mc_parse_real(value, &alpha) || !(alpha > 0.0 && alpha < 1.0))
                 return mc_cli_usage_error(
@@ -188,7 +199,8 @@ int mc_cmd_check(int argc, char **argv)
         code = s;
     } else {
         mc_check_print(stdout, bounds_path, &bounds, &result);
-        code = result.failures ? MC_CHECK_FAILED : MC_OK;
+        bool fail = result.failures || (strict && result.unbounded_count);
+        code = fail ? MC_CHECK_FAILED : MC_OK;
     }
     mc_check_result_free(&result);
     mc_bounds_free(&bounds);
