@@ -80,7 +80,9 @@ typedef struct mc_technique {
     void (*pdf)(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
                 double *pdf, mc_counters *counters);
     /* E_p[(f/p)^2] of the one-sample estimator with this technique (for d_outer
-     * > 0: of term + f/p, over the outer stage too); NaN where unknown. */
+     * > 0: of term + f/p, over the outer stage too); NaN where unknown;
+     * +infinity declares the variance infinite (the reports then give it no
+     * theory slope, no efficiency and no rank). */
     double second_moment;
 } mc_technique;
 

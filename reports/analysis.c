@@ -85,10 +85,23 @@ bool mc_row_zero_variance(const mc_row *row)
     return row->variance <= floor * floor;
 }
 
-/* Whether the cell's tail fit says its variance is infinite (README: "Diagnostics"). */
+/* Whether the cell's variance is infinite: declared so by the integrand, or
+ * its tail fit says so (README: "Diagnostics"). */
 static bool infinite_variance(const mc_row *row)
 {
-    return mc_tail_class_of(row->pareto_k) == MC_TAIL_INFINITE;
+    return row->second_moment_infinite || mc_tail_class_of(row->pareto_k) == MC_TAIL_INFINITE;
+}
+
+double mc_matched_dof(uint64_t m, double kurtosis)
+{
+    double k = kurtosis > 0.0 ? kurtosis : 0.0;
+    return 2.0 / (2.0 / ((double)m - 1.0) + k / (double)m);
+}
+
+const char *mc_time_kind_name(mc_time_kind kind)
+{
+    static const char *const names[] = {"none", "measured", "interpolated", "projected"};
+    return names[kind];
 }
 
 static double row_efficiency(const mc_row *row)
@@ -259,31 +272,96 @@ static bool cost_point(const mc_row *row, double *t, double *e)
     return isfinite(*t) && *t > 0.0 && isfinite(*e) && *e > 0.0;
 }
 
-/* Seconds to relative RMSE r along a series (rows by increasing n): between
- * the two measured cells that bracket r, log-log interpolation of RMSE against
- * cost; beyond either end, the 1/n law from the nearest end's cell. */
-static double series_time(const mc_analysis *a, const mc_series *se, double r)
+/* The samples at which a projection from anchor (n_a, variance v) along
+ * slope reaches the target variance; at least 1. */
+static double projected_n(double n_a, double v, double slope, double target)
 {
+    if (target >= v && !(slope < 0.0))
+        return 1.0;
+    if (!(slope < 0.0))
+        return INFINITY;
+    return fmax(n_a * pow(target / v, 1.0 / slope), 1.0);
+}
+
+/* Project from row A (index at) along the series' fitted slope (or its
+ * theory without a fit): analysis.h gives the formula and the interval. */
+static mc_time_estimate project(const mc_analysis *a, const mc_series *se, size_t at, double r)
+{
+    const mc_row *row = &a->rows[at];
+    mc_time_estimate t = {.seconds = NAN, .lo = NAN, .hi = NAN, .kind = MC_TIME_NONE};
+    double one_sample = row->ns_per_sample * 1e-9;
+    if (!(one_sample > 0.0) || !isfinite(one_sample))
+        return t;
+    double target = r * row_scale(row);
+    target *= target;
+    if (a->row_bias[at])
+        target -= row->bias * row->bias;
+    t.kind = MC_TIME_PROJECTED;
+    if (!(target > 0.0)) {
+        t.seconds = t.lo = t.hi = INFINITY;
+        t.bias_floor = true;
+        return t;
+    }
+    if (mc_row_zero_variance(row)) {
+        t.seconds = t.lo = t.hi = one_sample;
+        return t;
+    }
+    double slope = se->has_fit ? se->fit.slope : se->theory_slope;
+    if (!isfinite(slope) || !(row->variance > 0.0)) {
+        t.kind = MC_TIME_NONE;
+        return t;
+    }
+    double n_a = (double)row->n;
+    t.seconds = projected_n(n_a, row->variance, slope, target) * one_sample;
+    t.lo = t.hi = t.seconds;
+    double slopes[2] = {se->fit.slope_lo, se->fit.slope_hi};
+    double vars[2] = {row->variance_lo, row->variance_hi};
+    if (!se->has_fit || !isfinite(slopes[0]) || !isfinite(slopes[1]))
+        slopes[0] = slopes[1] = slope;
+    if (!(vars[0] > 0.0) || !(vars[1] > 0.0) || !isfinite(vars[1]))
+        vars[0] = vars[1] = row->variance;
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++) {
+            double x = projected_n(n_a, vars[j], slopes[i], target) * one_sample;
+            t.lo = fmin(t.lo, x);
+            t.hi = fmax(t.hi, x);
+        }
+    return t;
+}
+
+/* Seconds to relative RMSE r along a series (rows by increasing n): a cell
+ * at r, log-log interpolation between the two measured cells that bracket r,
+ * else a projection from the nearer end. */
+static mc_time_estimate series_time(const mc_analysis *a, const mc_series *se, double r)
+{
+    mc_time_estimate none = {.seconds = NAN, .lo = NAN, .hi = NAN, .kind = MC_TIME_NONE};
+    if (se->infinite_variance || se->undefined_variance || se->zero_integral)
+        return none;
     bool have_prev = false;
     double t0 = 0.0, e0 = 0.0;
+    size_t first = SIZE_MAX, last = SIZE_MAX;
     for (size_t i = 0; i < se->count; i++) {
         const mc_row *row = &a->rows[se->rows[i]];
         double t, e;
         if (!cost_point(row, &t, &e))
             continue;
-        if (!have_prev && e <= r)
-            return mc_time_to_rel_rmse(row, r, a->row_bias[se->rows[i]]);
-        if (have_prev && e <= r && r <= e0) {
-            if (e == e0)
-                return t0;
+        if (first == SIZE_MAX)
+            first = se->rows[i];
+        last = se->rows[i];
+        if (e == r)
+            return (mc_time_estimate){t, t, t, MC_TIME_MEASURED, false};
+        if (e < r && !have_prev)
+            return project(a, se, first, r);
+        if (e < r) {
             double w = (log(r) - log(e0)) / (log(e) - log(e0));
-            return exp(log(t0) + w * (log(t) - log(t0)));
+            double x = exp(log(t0) + w * (log(t) - log(t0)));
+            return (mc_time_estimate){x, x, x, MC_TIME_INTERPOLATED, false};
         }
         have_prev = true;
         t0 = t;
         e0 = e;
     }
-    return mc_time_to_rel_rmse(&a->rows[se->at], r, a->row_bias[se->at]);
+    return last == SIZE_MAX ? project(a, se, se->at, r) : project(a, se, last, r);
 }
 
 static mc_status analyse_series(mc_analysis *a, mc_series *se, mc_error *err)
@@ -317,7 +395,15 @@ static mc_status analyse_series(mc_analysis *a, mc_series *se, mc_error *err)
     se->has_fit = mc_fit_line(x, y, k, 0.05, &se->fit);
     free(x);
     free(y);
-    se->theory_slope = theory_slope(se, a->rows);
+    se->at = se->rows[se->count - 1];
+    const mc_row *at = &a->rows[se->at];
+    for (size_t i = 0; i < se->count; i++)
+        se->infinite_variance |= infinite_variance(&a->rows[se->rows[i]]);
+    se->undefined_variance = isnan(at->variance);
+    se->zero_integral = !(row_scale(at) > 0.0) || at->reference == 0.0;
+    se->pareto_k = at->pareto_k;
+    /* An infinite variance has no order to converge at. */
+    se->theory_slope = se->infinite_variance ? (double)NAN : theory_slope(se, a->rows);
     if (se->has_fit && isfinite(se->theory_slope)) {
         double lo, hi;
         mc_fit_interval(&se->fit, a->slope_level, &lo, &hi);
@@ -325,13 +411,133 @@ static mc_status analyse_series(mc_analysis *a, mc_series *se, mc_error *err)
         se->slope_off = !se->slope_too_few && isfinite(lo) &&
                         (se->theory_slope < lo || se->theory_slope > hi);
     }
-    se->at = se->rows[se->count - 1];
-    const mc_row *at = &a->rows[se->at];
-    se->efficiency = row_efficiency(at);
-    se->time_1pct = series_time(a, se, 0.01);
-    se->time_01pct = series_time(a, se, 0.001);
+    se->efficiency = se->infinite_variance ? (double)NAN : row_efficiency(at);
+    se->time[0] = series_time(a, se, 0.01);
+    se->time[1] = series_time(a, se, 0.001);
     se->rel_efficiency = NAN;
     return MC_OK;
+}
+
+const mc_row *mc_series_row_at(const mc_analysis *a, const mc_series *s, uint64_t n)
+{
+    for (size_t i = 0; i < s->count; i++)
+        if (a->rows[s->rows[i]].n == n)
+            return &a->rows[s->rows[i]];
+    return NULL;
+}
+
+/* A series that can be ranked at n: finite variance there, not infinite. */
+static const mc_row *rankable_at(const mc_analysis *a, const mc_series *s, uint64_t n)
+{
+    if (s->infinite_variance || s->undefined_variance)
+        return NULL;
+    const mc_row *row = mc_series_row_at(a, s, n);
+    return row && isfinite(row->variance) && row->replicates >= 2 ? row : NULL;
+}
+
+/* The largest n at which every series of the group that is not infinite or
+ * undefined has a finite variance; 0 when there is none. */
+static uint64_t compare_n(const mc_analysis *a, const mc_group *gr)
+{
+    uint64_t best = 0;
+    const mc_series *lead = NULL;
+    for (size_t i = 0; i < gr->count && !lead; i++) {
+        const mc_series *s = &a->series[gr->series[i]];
+        if (!s->infinite_variance && !s->undefined_variance)
+            lead = s;
+    }
+    for (size_t k = 0; lead && k < lead->count; k++) {
+        uint64_t n = a->rows[lead->rows[k]].n;
+        bool all = true;
+        for (size_t i = 0; i < gr->count && all; i++) {
+            const mc_series *s = &a->series[gr->series[i]];
+            all = s->infinite_variance || s->undefined_variance || rankable_at(a, s, n);
+        }
+        if (all && n > best)
+            best = n;
+    }
+    return best;
+}
+
+/* One-sided p of "row's variance is above lead's": the F-test with
+ * kurtosis-matched degrees of freedom; zero variances (to rounding) tie with
+ * each other and lose to nothing else. */
+static double variance_above_p(const mc_row *row, const mc_row *lead)
+{
+    bool zr = mc_row_zero_variance(row), zl = mc_row_zero_variance(lead);
+    if (zr)
+        return 1.0;
+    if (zl)
+        return 0.0;
+    return mc_fdist_upper(row->variance / lead->variance,
+                          mc_matched_dof(row->replicates, row->kurtosis),
+                          mc_matched_dof(lead->replicates, lead->kurtosis));
+}
+
+/* Rank a group by variance at its compare_n with F-test tie groups, and by
+ * time to 1% (analysis.h). */
+static mc_status rank_group(mc_analysis *a, mc_group *gr, mc_error *err)
+{
+    gr->compare_n = compare_n(a, gr);
+    gr->winner = gr->fastest = SIZE_MAX;
+    gr->runner_up_p = NAN;
+    double *keys = malloc((gr->count ? gr->count : 1) * sizeof *keys);
+    if (!keys)
+        return no_memory(err);
+    for (size_t i = 0; i < gr->count; i++) {
+        const mc_row *row = gr->compare_n ? rankable_at(a, &a->series[gr->series[i]],
+                                                        gr->compare_n)
+                                          : NULL;
+        keys[i] = row ? (mc_row_zero_variance(row) ? 0.0 : row->variance) : (double)NAN;
+    }
+    bool sorted = sort_indices(gr->series, gr->count, keys);
+    if (!sorted) {
+        free(keys);
+        return no_memory(err);
+    }
+    int group = 0;
+    size_t lead = SIZE_MAX;
+    for (size_t i = 0; i < gr->count; i++) {
+        mc_series *se = &a->series[gr->series[i]];
+        const mc_row *row = gr->compare_n ? rankable_at(a, se, gr->compare_n) : NULL;
+        if (!row)
+            continue;
+        se->rank = (int)++gr->ranked;
+        const mc_row *lead_row =
+            lead == SIZE_MAX ? NULL : rankable_at(a, &a->series[lead], gr->compare_n);
+        double p = lead_row ? variance_above_p(row, lead_row) : 0.0;
+        if (lead_row && se->rank == 2)
+            gr->runner_up_p = p;
+        if (!lead_row || p < a->rank_level) {
+            group++;
+            lead = gr->series[i];
+        }
+        se->tie_group = group;
+        gr->tied += group == 1;
+    }
+    if (gr->ranked >= 1 && gr->tied == 1)
+        gr->winner = gr->series[0];
+    /* The other question: least time to 1%, point estimates. */
+    size_t *by_time = malloc((gr->count ? gr->count : 1) * sizeof *by_time);
+    if (!by_time) {
+        free(keys);
+        return no_memory(err);
+    }
+    for (size_t i = 0; i < gr->count; i++) {
+        by_time[i] = gr->series[i];
+        keys[i] = a->series[gr->series[i]].time[0].seconds;
+    }
+    sorted = sort_indices(by_time, gr->count, keys);
+    for (size_t i = 0, k = 0; sorted && i < gr->count; i++)
+        if (!isnan(a->series[by_time[i]].time[0].seconds) &&
+            !isinf(a->series[by_time[i]].time[0].seconds)) {
+            a->series[by_time[i]].time_rank = (int)++k;
+            if (k == 1)
+                gr->fastest = by_time[i];
+        }
+    free(by_time);
+    free(keys);
+    return sorted ? MC_OK : no_memory(err);
 }
 
 mc_status mc_analysis_build(const mc_row *rows, size_t count, mc_analysis *out, mc_error *err)
@@ -358,6 +564,11 @@ mc_status mc_analysis_build(const mc_row *rows, size_t count, mc_analysis *out, 
         if ((status = analyse_series(out, &out->series[s], err)))
             return status;
 
+    /* The ranking's family: the integrands with two series or more. */
+    size_t contests = 0;
+    for (size_t g = 0; g < out->group_count; g++)
+        contests += out->groups[g].count >= 2;
+    out->rank_level = mc_sidak(MC_ANALYSIS_ALPHA, contests > 0 ? (double)contests : 1.0);
     for (size_t g = 0; g < out->group_count; g++) {
         mc_group *gr = &out->groups[g];
         if (gr->uniform != SIZE_MAX) {
@@ -367,18 +578,8 @@ mc_status mc_analysis_build(const mc_row *rows, size_t count, mc_analysis *out, 
                 se->rel_efficiency = se->efficiency / base;
             }
         }
-        /* Rank: highest efficiency first (negated keys), unknown last. */
-        double *keys = malloc((gr->count ? gr->count : 1) * sizeof *keys);
-        if (!keys)
-            return no_memory(err);
-        for (size_t i = 0; i < gr->count; i++)
-            keys[i] = -out->series[gr->series[i]].efficiency;
-        bool sorted = sort_indices(gr->series, gr->count, keys);
-        free(keys);
-        if (!sorted)
-            return no_memory(err);
-        for (size_t i = 0; i < gr->count; i++)
-            out->series[gr->series[i]].rank = (int)i + 1;
+        if ((status = rank_group(out, gr, err)))
+            return status;
     }
     return MC_OK;
 }

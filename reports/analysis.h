@@ -15,18 +15,34 @@
  *    to match it at equal error);
  *  - the time to reach a relative RMSE r (1% and 0.1%): the CPU seconds of one
  *    estimate whose RMSE is r |I|, with I the reference (or the mean when no
- *    reference is known). Where two measured cells bracket r, it is read off
- *    the series by log-log interpolation of RMSE against cost. Beyond the
- *    measured n it follows the 1/n law from the nearest cell: an unbiased
- *    estimator reaches RMSE e after V(n) n / e^2 samples, so
- *      time(r) = 1 / (eff * (r |I|)^2).
- *    When that cell's bias test fires the bias cannot be averaged away: the
- *    variance must come down to (r |I|)^2 - bias^2 instead, and the time is
- *    infinite when the bias alone exceeds the target. It is never less than
- *    the cost of one sample (a zero-variance estimator). For an estimator whose
- *    variance falls faster than 1/n (stratified) the extrapolation beyond the
- *    largest n is conservative;
- *  - a rank on its integrand by efficiency (1 = the estimator that wins).
+ *    reference is known; none when I = 0: "zero integral"), with how it was
+ *    found (mc_time_kind). A cell whose RMSE is r is measured; between two
+ *    measured cells that bracket r it is read off the series by log-log
+ *    interpolation of RMSE against cost. Outside the measured range it is
+ *    projected from the nearest end's cell A along the series' own fitted
+ *    slope s, V(n) = V_A (n / n_A)^s, to the n where V(n) reaches the target
+ *    (r |I|)^2, less bias_A^2 when A's bias test fires (and never, +inf, when
+ *    the bias alone exceeds the target: the bias floor). Its interval (lo, hi:
+ *    the optimistic and pessimistic times) takes the extremes over the slope's
+ *    95% interval and A's 95% variance interval. No time is below one
+ *    sample's cost. A series without a fit projects along its theory slope
+ *    (no interval), and has no time without one;
+ *  - a rank on its integrand by variance at equal n (the largest n every
+ *    rankable series measured): the answer to "which estimator has the lowest
+ *    variance at equal n". A one-sided F-test of each series' variance against
+ *    its group leader's, at a Sidak level over the integrands (family-wise
+ *    MC_ANALYSIS_ALPHA), forms tie groups: 1 holds the lowest variance and
+ *    every series not significantly above it. A winner is declared only when
+ *    group 1 has one member. Degrees of freedom are matched to the rows'
+ *    kurtosis (mc_matched_dof), so heavy tails widen the test. Series with an
+ *    infinite or undefined variance are not ranked (rank 0). time_rank
+ *    answers the other question, the least CPU time to 1%, on the point
+ *    estimates (no test).
+ *
+ * A series has an infinite variance when the integrand declares the second
+ * moment of the techniques it samples infinite (mc_row.second_moment_infinite)
+ * or a row's tail fit falls in the infinite class (core/pareto.h); it then
+ * has no theory slope, no efficiency, no time and no rank.
  *
  * A bias flag on a row is a two-sided t-test of bias / bias_stderr with M - 1
  * degrees of freedom at a Sidak-corrected level (family-wise MC_ANALYSIS_ALPHA
@@ -70,14 +86,36 @@ bool mc_row_zero_variance(const mc_row *row);
 /* The relative bias a zero-variance row may show from rounding alone. */
 #define MC_ZERO_BIAS 1e-12
 
-/* Seconds to reach relative RMSE r at row's efficiency along the 1/n law
- * (formula above); bias_significant subtracts the squared bias from the target. */
+/* Seconds to reach relative RMSE r at row's efficiency along the 1/n law,
+ * 1 / (eff (r |I|)^2) (sweep.csv's per-cell time_to_1pct_s); bias_significant
+ * subtracts the squared bias from the target. */
 double mc_time_to_rel_rmse(const mc_row *row, double r, bool bias_significant);
 
 /* The slope is tested against theory from this many points: with 3, the
  * family-corrected t quantile on 1 degree of freedom (63.7 at 0.01) is so wide
  * that the test could practically never fire. */
 #define MC_SLOPE_MIN_POINTS 4
+
+/* Degrees of freedom of S^2 matched to the excess kurtosis of the replicates:
+ * Var(S^2) / sigma^4 = 2 / (m - 1) + kurtosis / m (negative kurtosis as 0). */
+double mc_matched_dof(uint64_t m, double kurtosis);
+
+/* How a series' time to an accuracy was found. */
+typedef enum mc_time_kind {
+    MC_TIME_NONE,         /* no answer: infinite or undefined variance, no timing, I = 0 */
+    MC_TIME_MEASURED,     /* a measured cell has exactly that RMSE */
+    MC_TIME_INTERPOLATED, /* between two measured cells */
+    MC_TIME_PROJECTED     /* outside the measured range, along the fitted slope */
+} mc_time_kind;
+
+const char *mc_time_kind_name(mc_time_kind kind);
+
+typedef struct mc_time_estimate {
+    double seconds;       /* +inf: never (bias floor); NaN with MC_TIME_NONE */
+    double lo, hi;        /* optimistic and pessimistic (projected; else = seconds) */
+    mc_time_kind kind;
+    bool bias_floor;      /* never: the significant bias alone exceeds the target */
+} mc_time_estimate;
 
 typedef struct mc_series {
     const char *integrand, *estimator; /* borrowed from the rows */
@@ -91,9 +129,14 @@ typedef struct mc_series {
     size_t at;             /* the row of the summary figures: the largest n */
     double efficiency;     /* that row's, 1 / (variance * seconds per estimate) */
     double rel_efficiency; /* over uniform's on this integrand; NaN without uniform */
-    double time_1pct, time_01pct; /* seconds (time(r) above); +inf when bias forbids,
-                                     NaN without timing */
-    int rank;              /* 1 = most efficient on its integrand */
+    mc_time_estimate time[2]; /* to relative RMSE 1% and 0.1% */
+    int rank;              /* by variance at the group's compare_n; 0 = not ranked */
+    int tie_group;         /* 1 = tied with the lowest variance; 0 = not ranked */
+    int time_rank;         /* by time to 1% (point); 0 = no time */
+    bool infinite_variance;  /* declared, or a row's tail class is infinite */
+    bool undefined_variance; /* the largest-n row's variance is NaN (M < 2, nonfinite) */
+    bool zero_integral;    /* |I| = 0: no relative error to reach */
+    double pareto_k;       /* the largest-n row's k-hat */
     size_t bias_rows;      /* rows whose bias test fired */
     uint64_t nonfinite;    /* summed over rows */
     size_t unreliable_rows; /* rows with the variance diagnostic set (zero variance aside) */
@@ -103,9 +146,15 @@ typedef struct mc_series {
 /* The series of one integrand, in order of first appearance. */
 typedef struct mc_group {
     const char *integrand;
-    size_t *series;        /* indices into mc_analysis.series, by rank */
+    size_t *series;        /* indices into mc_analysis.series, by rank (unranked last) */
     size_t count;
     size_t uniform;        /* index of the uniform series, SIZE_MAX when none */
+    uint64_t compare_n;    /* the n of the ranking; 0 when the series share none */
+    size_t ranked;         /* series with a rank */
+    size_t tied;           /* members of tie group 1 */
+    size_t winner;         /* the series that beats the runner-up, SIZE_MAX for a tie */
+    double runner_up_p;    /* the F-test's p of the runner-up against the leader; NaN */
+    size_t fastest;        /* the series with time_rank 1, SIZE_MAX when none */
 } mc_group;
 
 typedef struct mc_analysis {
@@ -114,11 +163,15 @@ typedef struct mc_analysis {
     bool *row_bias;        /* per row: its bias test fired */
     double bias_level;     /* the per-row two-sided level of that test */
     double slope_level;    /* the per-series level of the slope check */
+    double rank_level;     /* the per-integrand level of the ranking's F-tests */
     mc_series *series;
     size_t count;
     mc_group *groups;
     size_t group_count;
 } mc_analysis;
+
+/* The row of series s at n, or NULL. */
+const mc_row *mc_series_row_at(const mc_analysis *a, const mc_series *s, uint64_t n);
 
 /* Analyse count rows (borrowed until mc_analysis_free). Free with
  * mc_analysis_free, also after a failure. */

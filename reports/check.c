@@ -155,12 +155,6 @@ mc_status mc_bounds_from_rows(const mc_row *rows, size_t count, const mc_bounds_
 
 /* Judging ----------------------------------------------------------------- */
 
-/* Degrees of freedom matched to Var(S^2) = sigma^4 (2 / (M-1) + kappa / M). */
-static double matched_dof(uint64_t m, double kurtosis)
-{
-    double k = kurtosis > 0.0 ? kurtosis : 0.0;
-    return 2.0 / (2.0 / ((double)m - 1.0) + k / (double)m);
-}
 
 static const mc_row *find_row(const mc_row *rows, size_t count, const char *integrand,
                               const char *estimator, uint64_t n)
@@ -254,7 +248,7 @@ static void judge(const mc_bound *b, const mc_row *row, const mc_row *other, dou
         mc_test *t = &fig->variance_test;
         if (b->tail_class == MC_TAIL_LIGHT) {
             t->done = true;
-            t->dof1 = matched_dof(row->replicates, b->kurtosis);
+            t->dof1 = mc_matched_dof(row->replicates, b->kurtosis);
             t->statistic = t->dof1 * row->variance / b->variance_bound;
             t->critical = mc_chi2_quantile(1.0 - level, t->dof1);
             t->p = mc_chi2_upper(t->statistic, t->dof1);
@@ -288,8 +282,8 @@ static void judge(const mc_bound *b, const mc_row *row, const mc_row *other, dou
     fig->other_nonfinite = other->nonfinite;
     mc_test *t = &fig->order_test;
     t->done = true;
-    t->dof1 = matched_dof(row->replicates, b->kurtosis);
-    t->dof2 = matched_dof(other->replicates, b->other_kurtosis);
+    t->dof1 = mc_matched_dof(row->replicates, b->kurtosis);
+    t->dof2 = mc_matched_dof(other->replicates, b->other_kurtosis);
     if (row->variance == 0.0 && other->variance == 0.0)
         t->statistic = 1.0; /* 0 <= 0 */
     else

@@ -189,11 +189,11 @@ static size_t group_series_in_order(const mc_analysis *a, const estimator_list *
 /* Where each series' blocks sit in data-GG.dat. */
 typedef struct block_index {
     int rows;       /* index of the measured rows */
-    int projection; /* index of the 1/sqrt(t) projection, -1 when none */
+    int projection; /* index of the projection, -1 when none */
 } block_index;
 
-/* The projection of a series: from its largest-n point along the 1/sqrt(t)
- * law to the analysis' times for 1% and 0.1%, the targets not yet reached. */
+/* The projection of a series: from its largest-n point to the analysis'
+ * times for 1% and 0.1% (along its fitted slope), the targets not yet reached. */
 static size_t projection_points(const mc_analysis *a, const mc_series *se, double *t, double *e)
 {
     const mc_row *at = &a->rows[se->at];
@@ -204,7 +204,7 @@ static size_t projection_points(const mc_analysis *a, const mc_series *se, doubl
     e[k] = relative_rmse(at);
     k++;
     const double targets[2] = {0.01, 0.001};
-    const double times[2] = {se->time_1pct, se->time_01pct};
+    const double times[2] = {se->time[0].seconds, se->time[1].seconds};
     for (int i = 0; i < 2; i++)
         if (targets[i] < e[0] && positive(times[i]) && times[i] > t[0]) {
             t[k] = times[i];
@@ -254,7 +254,7 @@ static mc_status write_group_data(const char *path, const mc_analysis *a, const 
         size_t k = projection_points(a, se, t, e);
         blocks[j].projection = -1;
         if (k) {
-            fprintf(f, "\n\n# %s: projection along 1/sqrt(t)\n# seconds_per_estimate rel_rmse\n",
+            fprintf(f, "\n\n# %s: projection along the fitted slope\n# seconds_per_estimate rel_rmse\n",
                     se->estimator);
             for (size_t i = 0; i < k; i++)
                 fprintf(f, "%.17g %.17g\n", t[i], e[i]);
@@ -362,7 +362,7 @@ static void rmse_chart(mc_strbuf *gp, const mc_analysis *a, size_t g, const size
     mc_strbuf_free(&sb);
     mc_strbuf_printf(gp,
                      "\nset xlabel 'CPU seconds per estimate "
-                     "(dashed: projection along 1/sqrt(t))'\n"
+                     "(dashed: projection along the fitted slope)'\n"
                      "set ylabel 'relative RMSE'\nset logscale xy\nset yrange [%.17g:%.17g]\n"
                      "set format x '%%.0e'\n"
                      "set arrow 1 from graph 0, first 0.01 to graph 1, first 0.01 nohead "

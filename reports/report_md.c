@@ -1,11 +1,13 @@
 /* report_md.c: DIR/report.md (report_md.h).
  *
- * Layout: provenance (version, command line, replicates, seeds, threads); the
- * winner per integrand with what 1% and 0.1% cost; the matrix of efficiency
+ * Layout: provenance (version, command line, replicates, seeds, threads); per
+ * integrand the lowest variance at equal n (a winner or a tie, by F-test) and
+ * the least time to 1% and 0.1%; the matrix of efficiency
  * relative to uniform; one section per integrand with its ranked table (fitted
  * slope and its 95% interval beside the theory, flags) and its two charts; the
  * suite chart; every flagged row; and how each figure is computed, so the page
- * reads on its own. All figures come from reports/analysis.c. */
+ * reads on its own. All figures come from reports/analysis.c, and
+ * reports/summary.c writes the same ones to summary.csv. */
 #include "reports/report_md.h"
 
 #include <math.h>
@@ -22,6 +24,7 @@
 #include "core/spec.h"
 #include "reports/analysis.h"
 #include "reports/plots.h"
+#include "reports/summary.h"
 
 #ifndef MC_VERSION
 #error "MC_VERSION must be defined (the top-level meson.build passes the project version)"
@@ -33,7 +36,7 @@ static void format_time(char *buf, size_t size, double s)
     if (isnan(s))
         snprintf(buf, size, "n/a");
     else if (isinf(s))
-        snprintf(buf, size, "never (bias)");
+        snprintf(buf, size, "never (bias floor)");
     else if (s < 1e-6)
         snprintf(buf, size, "%.3g ns", s * 1e9);
     else if (s < 1e-3)
@@ -50,6 +53,32 @@ static void format_time(char *buf, size_t size, double s)
         snprintf(buf, size, "%.3g days", s / 86400.0);
     else
         snprintf(buf, size, "%.3g years", s / (365.25 * 86400.0));
+}
+
+/* A series' time to an accuracy with how it was found, or why there is none. */
+static void format_estimate(char *buf, size_t size, const mc_series *se, int k)
+{
+    const mc_time_estimate *t = &se->time[k];
+    char x[32], lo[32], hi[32];
+    if (se->infinite_variance)
+        snprintf(buf, size, "none (infinite variance)");
+    else if (se->undefined_variance)
+        snprintf(buf, size, "none (undefined variance)");
+    else if (se->zero_integral)
+        snprintf(buf, size, "zero integral");
+    else if (t->kind == MC_TIME_NONE)
+        snprintf(buf, size, "n/a");
+    else if (t->bias_floor)
+        snprintf(buf, size, "never (bias floor)");
+    else {
+        format_time(x, sizeof x, t->seconds);
+        format_time(lo, sizeof lo, t->lo);
+        format_time(hi, sizeof hi, t->hi);
+        if (t->kind == MC_TIME_PROJECTED && strcmp(lo, hi))
+            snprintf(buf, size, "%s (projected, %s to %s)", x, lo, hi);
+        else
+            snprintf(buf, size, "%s (%s)", x, mc_time_kind_name(t->kind));
+    }
 }
 
 static void format_ratio(char *buf, size_t size, double r)
@@ -135,29 +164,71 @@ static void provenance(mc_strbuf *md, const mc_analysis *a, const char *command_
                          "that ran it.\n\n");
 }
 
-static const mc_series *group_best(const mc_analysis *a, size_t g)
+/* The estimators of tie group 1 of group g, as `a`, `b`, ... */
+static void tie_set(mc_strbuf *md, const mc_analysis *a, size_t g)
 {
-    return a->groups[g].count ? &a->series[a->groups[g].series[0]] : NULL;
+    const mc_group *gr = &a->groups[g];
+    for (size_t i = 0, k = 0; i < gr->count; i++) {
+        const mc_series *se = &a->series[gr->series[i]];
+        if (se->tie_group == 1)
+            mc_strbuf_printf(md, "%s`%s`", k++ ? ", " : "", se->estimator);
+    }
 }
 
 static void winners(mc_strbuf *md, const mc_analysis *a)
 {
     mc_strbuf_printf(md, "## Which estimator wins\n\n"
-                         "Ranked by efficiency, 1 / (variance × CPU seconds per estimate), at each "
-                         "series' largest n. The time columns are the CPU time one estimate "
-                         "needs to reach that relative RMSE.\n\n"
-                         "| # | integrand | winner | efficiency / uniform | time to 1%% | "
-                         "time to 0.1%% | uniform's time to 1%% |\n|---|---|---|---|---|---|---|\n");
+                         "Two questions, two answers. **Lowest variance at equal n**: the "
+                         "series are compared at the largest n they all measured; a winner is "
+                         "declared only when a one-sided F-test of the runner-up's variance "
+                         "against it rejects equality at level %.3g per integrand (Sidak, "
+                         "family-wise %g over the integrands), otherwise the row says *tie* and "
+                         "names the tied set (every series not significantly above the lowest). "
+                         "**Least time to 1%%**: the CPU time one estimate needs for a relative "
+                         "RMSE of 1%%, on the point estimates (no test; see each time's "
+                         "interval). Series with an infinite or undefined variance take part in "
+                         "neither.\n\n"
+                         "| integrand | lowest variance at equal n | n | runner-up's F-test p | "
+                         "least time to 1%% | its time to 1%% | its time to 0.1%% | uniform's time "
+                         "to 1%% |\n|---|---|---|---|---|---|---|---|\n",
+                     a->rank_level, MC_ANALYSIS_ALPHA);
     for (size_t g = 0; g < a->group_count; g++) {
-        const mc_series *best = group_best(a, g);
-        char rel[64], t1[64], t01[64], tu[64];
-        format_ratio(rel, sizeof rel, best->rel_efficiency);
-        format_time(t1, sizeof t1, best->time_1pct);
-        format_time(t01, sizeof t01, best->time_01pct);
-        size_t u = a->groups[g].uniform;
-        format_time(tu, sizeof tu, u == SIZE_MAX ? (double)NAN : a->series[u].time_1pct);
-        mc_strbuf_printf(md, "| %02zu | `%s` | `%s` | %s | %s | %s | %s |\n", g + 1,
-                         a->groups[g].integrand, best->estimator, rel, t1, t01, tu);
+        const mc_group *gr = &a->groups[g];
+        mc_strbuf_printf(md, "| `%s` | ", gr->integrand);
+        bool all_infinite = true;
+        for (size_t i = 0; i < gr->count; i++)
+            all_infinite &= a->series[gr->series[i]].infinite_variance ||
+                            a->series[gr->series[i]].undefined_variance;
+        if (gr->ranked == 0)
+            mc_strbuf_printf(md, "none ranked (%s) | | |",
+                             all_infinite ? "infinite or undefined variance" : "no common n");
+        else {
+            if (gr->winner != SIZE_MAX)
+                mc_strbuf_printf(md, "`%s`", a->series[gr->winner].estimator);
+            else {
+                mc_strbuf_printf(md, "tie: ");
+                tie_set(md, a, g);
+            }
+            char p[32];
+            format_real(p, sizeof p, gr->runner_up_p);
+            mc_strbuf_printf(md, " | %llu | %s |", (unsigned long long)gr->compare_n,
+                             gr->ranked < 2 ? "n/a (one series)" : p);
+        }
+        char t1[160], t01[160], tu[160];
+        if (gr->fastest == SIZE_MAX) {
+            mc_strbuf_printf(md, " none | | |");
+        } else {
+            const mc_series *f = &a->series[gr->fastest];
+            format_estimate(t1, sizeof t1, f, 0);
+            format_estimate(t01, sizeof t01, f, 1);
+            mc_strbuf_printf(md, " `%s` | %s | %s |", f->estimator, t1, t01);
+        }
+        size_t u = gr->uniform;
+        if (u == SIZE_MAX)
+            snprintf(tu, sizeof tu, "n/a");
+        else
+            format_estimate(tu, sizeof tu, &a->series[u], 0);
+        mc_strbuf_printf(md, " %s |\n", tu);
     }
     mc_strbuf_printf(md, "\n");
 }
@@ -185,7 +256,9 @@ static void efficiency_matrix(mc_strbuf *md, const mc_analysis *a)
     mc_strbuf_printf(md, "## Efficiency relative to uniform\n\n"
                          "Each entry is the estimator's efficiency over uniform sampling's on the "
                          "same integrand: how many times less CPU time it needs for the same "
-                         "variance. Bold: the winner; blank: not applicable or not run.\n\n");
+                         "variance. Bold: tie group 1 of the variance ranking (one bold entry: a "
+                         "declared winner; several: a tie); blank: not applicable or not "
+                         "run.\n\n");
     for (size_t e = 0; e < k; e++)
         mc_strbuf_printf(md, "- E%zu: `%s`\n", e + 1, names[e]);
     mc_strbuf_printf(md, "\n| integrand |");
@@ -196,9 +269,7 @@ static void efficiency_matrix(mc_strbuf *md, const mc_analysis *a)
         mc_strbuf_printf(md, "---|");
     mc_strbuf_printf(md, "\n");
     for (size_t g = 0; g < a->group_count; g++) {
-        char name[64];
-        mc_spec_name_of(a->groups[g].integrand, name, sizeof name);
-        mc_strbuf_printf(md, "| %02zu %s |", g + 1, name);
+        mc_strbuf_printf(md, "| `%s` |", a->groups[g].integrand);
         for (size_t e = 0; e < k; e++) {
             const mc_series *se = NULL;
             for (size_t i = 0; i < a->groups[g].count; i++)
@@ -209,8 +280,11 @@ static void efficiency_matrix(mc_strbuf *md, const mc_analysis *a)
                 continue;
             }
             char rel[64];
-            format_ratio(rel, sizeof rel, se->rel_efficiency);
-            bool win = se->rank == 1;
+            if (se->infinite_variance)
+                snprintf(rel, sizeof rel, "none (infinite variance)");
+            else
+                format_ratio(rel, sizeof rel, se->rel_efficiency);
+            bool win = se->tie_group == 1;
             mc_strbuf_printf(md, " %s%s%s |", win ? "**" : "", rel, win ? "**" : "");
         }
         mc_strbuf_printf(md, "\n");
@@ -229,6 +303,15 @@ static void series_flags(mc_strbuf *md, const mc_analysis *a, size_t s, bool dra
         mc_strbuf_printf(md, __VA_ARGS__);                                                         \
         any = true;                                                                                \
     } while (0)
+    if (se->infinite_variance)
+        FLAG("**infinite variance** (%s): no theory slope, efficiency, time or rank",
+             a->rows[se->at].second_moment_infinite ? "the integrand declares its second moment "
+                                                      "infinite"
+                                                    : "tail fit k-hat >= 1/2");
+    if (se->undefined_variance)
+        FLAG("**undefined variance** at the largest n: no rank");
+    if (se->zero_integral)
+        FLAG("zero integral: no relative error to reach");
     if (se->bias_rows)
         FLAG("**bias** in %zu of %zu rows", se->bias_rows, se->count);
     if (se->nonfinite)
@@ -237,7 +320,10 @@ static void series_flags(mc_strbuf *md, const mc_analysis *a, size_t s, bool dra
         FLAG("**slope off theory**");
     if (se->slope_too_few)
         FLAG("slope: too few points (%zu) to test against theory", se->fit.points);
-    if (se->unreliable_rows)
+    if (se->unreliable_rows && a->rows[se->at].replicates <= 9)
+        FLAG("too few replicates to judge the tails (M = %llu)",
+             (unsigned long long)a->rows[se->at].replicates);
+    else if (se->unreliable_rows)
         FLAG("heavy tails: variance unreliable in %zu rows", se->unreliable_rows);
     if (se->zero_rows)
         FLAG("zero variance (to rounding) in %zu of %zu rows", se->zero_rows, se->count);
@@ -270,24 +356,38 @@ static void integrand_section(mc_strbuf *md, const mc_analysis *a, size_t g, boo
 {
     const mc_group *gr = &a->groups[g];
     const mc_row *first = &a->rows[a->series[gr->series[0]].at];
-    mc_strbuf_printf(md, "### %02zu `%s`\n\n", g + 1, gr->integrand);
+    mc_strbuf_printf(md, "### `%s`\n\n", gr->integrand);
     char ref[64];
     format_real(ref, sizeof ref, first->reference);
     mc_strbuf_printf(md, "Reference %s; %d primary dimension%s.\n\n", ref, first->dim,
                      first->dim == 1 ? "" : "s");
-    mc_strbuf_printf(md, "| rank | estimator | n | variance | efficiency (1/s) | "
+    if (gr->ranked)
+        mc_strbuf_printf(md, "Rank: by variance at n = %llu (1 = lowest); tie group 1 holds the "
+                             "lowest and every series an F-test at level %.3g does not put "
+                             "above it.\n\n",
+                         (unsigned long long)gr->compare_n, a->rank_level);
+    mc_strbuf_printf(md, "| rank | tie group | estimator | n | variance | efficiency (1/s) | "
                          "/ uniform | time to 1%% | time to 0.1%% | slope [95%% CI] | theory | "
-                         "flags |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+                         "flags |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (size_t i = 0; i < gr->count; i++) {
         size_t s = gr->series[i];
         const mc_series *se = &a->series[s];
         const mc_row *at = &a->rows[se->at];
-        char var[64], eff[64], rel[64], t1[64], t01[64], slope[96], theory[32];
+        char var[64], eff[64], rel[64], t1[160], t01[160], slope[96], theory[48];
+        char rank[16], group[16];
         format_real(var, sizeof var, at->variance);
         format_real(eff, sizeof eff, se->efficiency);
         format_ratio(rel, sizeof rel, se->rel_efficiency);
-        format_time(t1, sizeof t1, se->time_1pct);
-        format_time(t01, sizeof t01, se->time_01pct);
+        if (se->infinite_variance)
+            snprintf(eff, sizeof eff, "none (infinite variance)");
+        format_estimate(t1, sizeof t1, se, 0);
+        format_estimate(t01, sizeof t01, se, 1);
+        snprintf(rank, sizeof rank, "%d", se->rank);
+        snprintf(group, sizeof group, "%d", se->tie_group);
+        if (!se->rank)
+            snprintf(rank, sizeof rank, "none");
+        if (!se->tie_group)
+            group[0] = 0;
         if (!se->has_fit)
             snprintf(slope, sizeof slope, "n/a");
         else if (isnan(se->fit.slope_lo))
@@ -296,13 +396,15 @@ static void integrand_section(mc_strbuf *md, const mc_analysis *a, size_t g, boo
         else
             snprintf(slope, sizeof slope, "%.3f [%.3f, %.3f]", se->fit.slope, se->fit.slope_lo,
                      se->fit.slope_hi);
-        if (isnan(se->theory_slope))
+        if (se->infinite_variance)
+            snprintf(theory, sizeof theory, "none (infinite variance)");
+        else if (isnan(se->theory_slope))
             snprintf(theory, sizeof theory, "unknown");
         else
             snprintf(theory, sizeof theory, "%.3f", se->theory_slope);
-        mc_strbuf_printf(md, "| %d | `%s` | %llu | %s | %s | %s | %s | %s | %s | %s | ", se->rank,
-                         se->estimator, (unsigned long long)at->n, var, eff, rel, t1, t01, slope,
-                         theory);
+        mc_strbuf_printf(md, "| %s | %s | `%s` | %llu | %s | %s | %s | %s | %s | %s | %s | ", rank,
+                         group, se->estimator, (unsigned long long)at->n, var, eff, rel, t1, t01,
+                         slope, theory);
         series_flags(md, a, s, drawn);
         mc_strbuf_printf(md, " |\n");
     }
@@ -397,17 +499,26 @@ static void how_to_read(mc_strbuf *md)
         "seconds of one estimate; **/ uniform** divides it by uniform sampling's on the same "
         "integrand.\n"
         "- **time to r**: the CPU time of one estimate whose RMSE is r |I|, I the reference "
-        "(the mean where none is known). Between two measured n it is interpolated (log-log) "
-        "on the series' RMSE against cost; beyond them it follows the 1/n law from the nearest "
-        "cell, time = 1 / (efficiency × (r |I|)²), exact for an unbiased estimator whose "
-        "variance falls as 1/n. When that cell's bias test fires, the variance must reach "
-        "(r |I|)² - bias², and *never* means the bias alone exceeds the target. For an "
-        "estimator whose variance falls faster than 1/n (a slope below -1) the extrapolation "
-        "beyond the largest n is conservative.\n"
+        "(the mean where none is known; *zero integral* where I = 0), marked with how it was "
+        "found. *measured*: a cell has that RMSE; *interpolated*: log-log between the two "
+        "measured cells that bracket it; *projected*: outside the measured n, along the "
+        "series' own fitted slope from the nearest measured cell, V(n) = V_A (n / n_A)^slope, "
+        "to the n where V reaches (r |I|)² (less bias² when that cell's bias test fires); the "
+        "range after it is the optimistic and pessimistic projection over the slope's 95%% "
+        "interval and the cell's 95%% variance interval. *never (bias floor)*: the significant "
+        "bias alone exceeds the target. No time is below one sample's cost. sweep.csv's "
+        "time_to_1pct_s is the per-cell figure along the 1/n law; summary.csv has these "
+        "series answers.\n"
         "- **slope**: least squares of ln variance on ln n with a Student-t 95%% interval "
         "(points - 2 degrees of freedom); -1 is the rate of every estimator made of "
         "independent samples, stratified sampling of a smooth integrand reaches -(1 + 2/d).\n"
-        "- **rank**: by efficiency on the integrand; 1 wins.\n\n");
+        "- **rank**: by variance at equal n on the integrand (1 = lowest); **tie group**: "
+        "series an F-test cannot separate from their group's lowest share its number, so a "
+        "winner is declared only when group 1 has one member. It answers \"lowest variance at "
+        "equal n\"; the time columns answer \"least time to a target error\". Infinite "
+        "variance (declared by the integrand or a tail fit k-hat >= 1/2) gets no theory slope, "
+        "efficiency, time or rank.\n"
+        "- Every figure of these tables is also in summary.csv, one line per series.\n\n");
 }
 
 mc_status mc_report_write(const char *dir, const mc_row *rows, size_t count,
@@ -415,6 +526,11 @@ mc_status mc_report_write(const char *dir, const mc_row *rows, size_t count,
 {
     mc_analysis a;
     mc_status status = mc_analysis_build(rows, count, &a, err);
+    if (status) {
+        mc_analysis_free(&a);
+        return status;
+    }
+    status = mc_summary_write(dir, &a, err);
     if (status) {
         mc_analysis_free(&a);
         return status;

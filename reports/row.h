@@ -43,6 +43,10 @@ typedef struct mc_row {
                               (estimators/estimator.h, variance_order); NaN unknown */
     double pareto_k;       /* generalized Pareto shape of the largest |f/p| of the cell
                               (core/pareto.h); NaN when not fitted */
+    /* Not a column of sweep.csv: `mcvar sweep` sets it from the integrand's
+     * declaration (a technique whose second_moment is +infinity) before the
+     * reports are written, for summary.csv and report.md. */
+    bool second_moment_infinite; /* the estimator's second moment is declared infinite */
 } mc_row;
 
 void mc_row_free(mc_row *row);

@@ -221,10 +221,10 @@ static void figures(void)
     double eff_u = 1.0 / (2.0 / 1024.0 * 1024.0 * 10e-9);
     const mc_series *u = &a.series[g->uniform];
     check(close_to(u->efficiency, eff_u) &&
-              close_to(u->time_1pct, 1.0 / (eff_u * 0.005 * 0.005)) &&
-              close_to(u->time_01pct, 1.0 / (eff_u * 0.0005 * 0.0005)),
+              close_to(u->time[0].seconds, 1.0 / (eff_u * 0.005 * 0.005)) &&
+              close_to(u->time[1].seconds, 1.0 / (eff_u * 0.0005 * 0.0005)),
           "uniform: efficiency %.6g, time to 1%% %.6g s = 1 / (eff (0.01 I)^2)", u->efficiency,
-          u->time_1pct);
+          u->time[0].seconds);
     check(u->has_fit && close_to(u->fit.slope, -1.0) && u->theory_slope == -1.0 &&
               !u->slope_off,
           "uniform: fitted slope %.12g beside theory %g", u->fit.slope, u->theory_slope);
@@ -235,17 +235,17 @@ static void figures(void)
      * between them and is read off the series, not extrapolated from n = 1024. */
     double t64 = 64 * 12e-9, t256 = 256 * 12e-9;
     double law = mc_time_to_rel_rmse(&a.rows[best->at], 0.01, false);
-    check(best->time_1pct > t64 && best->time_1pct < t256 && best->time_1pct > law,
+    check(best->time[0].seconds > t64 && best->time[0].seconds < t256 && best->time[0].seconds > law,
           "stratified: time to 1%% %.4g s lies between the cells at n = 64 (%.3g s) and 256 "
           "(%.3g s), above the 1/n law from n = 1024 (%.3g s)",
-          best->time_1pct, t64, t256, law);
+          best->time[0].seconds, t64, t256, law);
     check(a.row_bias[k - 1] && !a.row_bias[0] && a.series[a.groups[1].series[0]].bias_rows == 1,
           "bias flag: t = 12 flagged (level %.3g), t = 0.3 not", a.bias_level);
     /* poly's largest-n row: bias = 12 sqrt(V/64) = 0.0469 > 0.1% of 2 = 0.002. */
     const mc_series *poly = &a.series[a.groups[1].series[0]];
-    check(isinf(poly->time_01pct) && isinf(poly->time_1pct) == (fabs(rows[k - 1].bias) > 0.02),
+    check(isinf(poly->time[1].seconds) && isinf(poly->time[0].seconds) == (fabs(rows[k - 1].bias) > 0.02),
           "a significant bias of %.3g makes 0.1%% of |I| = 2 unreachable (time %g)",
-          rows[k - 1].bias, poly->time_01pct);
+          rows[k - 1].bias, poly->time[1].seconds);
     check(isnan(poly->rel_efficiency) || close_to(poly->rel_efficiency, 1.0),
           "poly: uniform against itself: %g", poly->rel_efficiency);
     mc_analysis_free(&a);

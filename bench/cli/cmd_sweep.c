@@ -22,6 +22,7 @@
 #include "bench/harness/driver.h"
 #include "bench/cli/cli.h"
 #include "core/file.h"
+#include "core/spec.h"
 #include "estimators/estimators.h"
 #include "reports/csv.h"
 #include "reports/report_md.h"
@@ -291,6 +292,35 @@ static char *join_command_line(int argc, char **argv)
     return mc_strbuf_take(&sb);
 }
 
+/* Whether ig declares the second moment of the estimator `spec` (a plan's
+ * canonical spec) infinite: every technique it samples (technique=, or each of
+ * mis's techniques=; technique 0 for uniform) has second_moment +infinity.
+ * Stratifying, splitting or rouletting such a technique leaves a stratum or a
+ * sample with infinite variance; MIS is finite when one of its techniques is,
+ * since each weighted contribution is bounded by that technique's f/p (Veach,
+ * Robust Monte Carlo Methods for Light Transport Simulation, 1997, ch. 9). */
+static bool declared_infinite(const mc_integrand *ig, const char *spec)
+{
+    mc_spec parsed;
+    mc_error err = {{0}};
+    bool infinite = false;
+    if (mc_spec_parse(spec, &parsed, &err) == MC_OK) {
+        const mc_spec_param *t = mc_spec_find(&parsed, "technique");
+        if (!t)
+            t = mc_spec_find(&parsed, "techniques");
+        bool uniform = !t && !strcmp(parsed.name, "uniform");
+        size_t count = uniform ? 1 : t ? t->count : 0;
+        infinite = count > 0;
+        for (size_t i = 0; i < count && infinite; i++) {
+            int k = uniform ? 0 : mc_integrand_technique(ig, t->items[i]);
+            infinite = k >= 0 && isinf(ig->techniques[k].second_moment) &&
+                       ig->techniques[k].second_moment > 0.0;
+        }
+    }
+    mc_spec_free(&parsed);
+    return infinite;
+}
+
 static int run_sweep(int argc, char **argv, const sweep_args *a, bool resuming)
 {
     mc_error err = {{0}};
@@ -419,6 +449,11 @@ static int run_sweep(int argc, char **argv, const sweep_args *a, bool resuming)
     if (progress)
         fprintf(stderr, "\n");
     n_rows = total;
+    for (size_t c = 0; c < total; c++) {
+        const sweep_pair *p = &pairs[c / a->n_ns];
+        rows[c].second_moment_infinite =
+            declared_infinite(igs[p->integrand], p->plan->canonical);
+    }
     status = mc_csv_write(csv_path, rows, n_rows, &err);
     if (!status) {
         char *command_line = join_command_line(argc, argv);
