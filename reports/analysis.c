@@ -459,9 +459,10 @@ static uint64_t compare_n(const mc_analysis *a, const mc_group *gr)
     return best;
 }
 
-/* One-sided p of "row's variance is above lead's": the F-test with
- * kurtosis-matched degrees of freedom; zero variances (to rounding) tie with
- * each other and lose to nothing else. */
+/* p of "row's variance equals lead's" against "is above it": the F-test with
+ * kurtosis-matched degrees of freedom, two-sided (twice the upper tail),
+ * since lead was chosen as the lower of the two after seeing them; zero
+ * variances (to rounding) tie with each other and lose to nothing else. */
 static double variance_above_p(const mc_row *row, const mc_row *lead)
 {
     bool zr = mc_row_zero_variance(row), zl = mc_row_zero_variance(lead);
@@ -469,9 +470,10 @@ static double variance_above_p(const mc_row *row, const mc_row *lead)
         return 1.0;
     if (zl)
         return 0.0;
-    return mc_fdist_upper(row->variance / lead->variance,
-                          mc_matched_dof(row->replicates, row->kurtosis),
-                          mc_matched_dof(lead->replicates, lead->kurtosis));
+    double upper = mc_fdist_upper(row->variance / lead->variance,
+                                  mc_matched_dof(row->replicates, row->kurtosis),
+                                  mc_matched_dof(lead->replicates, lead->kurtosis));
+    return fmin(2.0 * upper, 1.0);
 }
 
 /* Rank a group by variance at its compare_n with F-test tie groups, and by

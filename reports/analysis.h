@@ -29,8 +29,8 @@
  *    (no interval), and has no time without one;
  *  - a rank on its integrand by variance at equal n (the largest n every
  *    rankable series measured): the answer to "which estimator has the lowest
- *    variance at equal n". A one-sided F-test of each series' variance against
- *    its group leader's, at a Sidak level over the integrands (family-wise
+ *    variance at equal n". An F-test (two-sided: the leader is the lower one
+ *    by choice) of each series' variance against its group leader's, at a Sidak level over the integrands (family-wise
  *    MC_ANALYSIS_ALPHA), forms tie groups: 1 holds the lowest variance and
  *    every series not significantly above it. A winner is declared only when
  *    group 1 has one member. Degrees of freedom are matched to the rows'

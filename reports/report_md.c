@@ -180,7 +180,7 @@ static void winners(mc_strbuf *md, const mc_analysis *a)
     mc_strbuf_printf(md, "## Which estimator wins\n\n"
                          "Two questions, two answers. **Lowest variance at equal n**: the "
                          "series are compared at the largest n they all measured; a winner is "
-                         "declared only when a one-sided F-test of the runner-up's variance "
+                         "declared only when an F-test (two-sided) of the runner-up's variance "
                          "against it rejects equality at level %.3g per integrand (Sidak, "
                          "family-wise %g over the integrands), otherwise the row says *tie* and "
                          "names the tied set (every series not significantly above the lowest). "

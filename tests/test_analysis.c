@@ -20,11 +20,17 @@
  *    declared order for stratified), unknown when one row does not know it;
  *    a sweep.csv written before the theory_slope column reads with it unknown,
  *    and a row written with it reads back to the same bits.
- * Statistical checks: 4, family-wise level 0.01 (Sidak), seeds fixed. */
+ *  - Rankings: equal variances tie and a 4x difference is a strict win (ties()
+ *    gives the levels); infinite variance, declared or by tail class, gets no
+ *    theory slope, efficiency, time or rank; times are projected along the
+ *    fitted slope or interpolated, and a zero integral has none.
+ * Statistical checks: 4, family-wise level 0.01 (Sidak), seeds fixed; the
+ * two of ties() run at the levels stated there. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "bench/harness/driver.h"
 #include "core/rng.h"
 #include "core/stats.h"
 #include "integrands/integrand.h"
@@ -305,6 +311,153 @@ static void theory_column(void)
     free(text);
 }
 
+/* A driver row of cos-power at n and M for one estimator and seed. */
+static bool cos_power_row(const char *estimator, uint64_t n, uint64_t m, uint64_t seed,
+                          mc_row *row)
+{
+    mc_cell_options opt = {.n = n, .replicates = m, .seed = seed, .threads = 1};
+    mc_error err = {{0}};
+    if (mc_run_cell_specs("cos-power", estimator, &opt, row, &err) == MC_OK)
+        return true;
+    check(false, "cos-power %s runs: %s", estimator, err.msg);
+    return false;
+}
+
+/* Ties and wins. uniform and importance:technique=uniform sample cos-power
+ * the same way from independent streams, so their variances are equal in
+ * distribution: over 100 seeds, each seed an integrand of one report (the
+ * family-wise level 0.01 Sidak-corrected over the 100), a false winner
+ * anywhere has probability 0.01 and two have 5e-5, so at least 99 ties is the
+ * test (M = 16). Relabelled so that importance's row at 4n stands beside
+ * uniform's at n, the same estimators differ 4x in variance by construction
+ * (1/n): each seed a report of one integrand (level 0.01), M = 64, the
+ * observed ratio is 4 F_{63,63} against a two-sided critical F of 1.93, a
+ * power of 0.998, so at least 95 strict wins in 100 is the test (P(fewer)
+ * below 1e-6), and the winner must be the lower variance every time. */
+static void ties(void)
+{
+    enum { SEEDS = 100 };
+    static mc_row rows[4 * SEEDS];
+    static char names[SEEDS][32];
+    size_t k = 0;
+    bool ok = true;
+    for (uint64_t seed = 1; seed <= SEEDS && ok; seed++) {
+        snprintf(names[seed - 1], sizeof names[0], "cos-power#%llu", (unsigned long long)seed);
+        ok = cos_power_row("uniform", 16, 16, seed, &rows[k]) &&
+             cos_power_row("importance:technique=uniform", 16, 16, seed, &rows[k + 1]) &&
+             cos_power_row("uniform", 16, 64, seed, &rows[2 * SEEDS + k]) &&
+             cos_power_row("importance:technique=uniform", 64, 64, seed, &rows[2 * SEEDS + k + 1]);
+        k += 2;
+    }
+    if (!ok)
+        return;
+    for (size_t i = 0; i < 2 * SEEDS; i++) {
+        free(rows[i].integrand);
+        free(rows[2 * SEEDS + i].integrand);
+        rows[i].integrand = names[i / 2];
+        rows[2 * SEEDS + i].integrand = names[i / 2];
+    }
+    for (size_t i = 1; i < 2 * SEEDS; i += 2)
+        rows[2 * SEEDS + i].n = 16;
+    mc_analysis a;
+    mc_error err = {{0}};
+    size_t tied = 0, wins = 0, right = 0;
+    mc_status s = mc_analysis_build(rows, 2 * SEEDS, &a, &err);
+    for (size_t g = 0; s == MC_OK && g < a.group_count; g++)
+        tied += a.groups[g].winner == SIZE_MAX && a.groups[g].tied == 2;
+    check(s == MC_OK && tied >= 99 && a.rank_level < 0.011 / SEEDS,
+          "uniform and importance:technique=uniform on cos-power (equal variance): tied in %zu "
+          "of %d seeds (level %.3g per integrand)",
+          tied, SEEDS, a.rank_level);
+    mc_analysis_free(&a);
+    double win_level = 1.0;
+    for (size_t i = 0; i < 2 * SEEDS && s == MC_OK; i += 2) {
+        s = mc_analysis_build(rows + 2 * SEEDS + i, 2, &a, &err);
+        const mc_group *gr = &a.groups[0];
+        win_level = a.rank_level;
+        if (s == MC_OK && gr->winner != SIZE_MAX) {
+            wins++;
+            right += !strcmp(a.series[gr->winner].estimator, "importance:technique=uniform");
+        }
+        mc_analysis_free(&a);
+    }
+    check(s == MC_OK && wins >= 95 && right == wins && win_level == 0.01,
+          "a 4x variance difference: a strict win in %zu of %d seeds (level %g), the lower "
+          "variance in %zu of them",
+          wins, SEEDS, win_level, right);
+    for (size_t i = 0; i < 4 * SEEDS; i++) {
+        rows[i].integrand = NULL;
+        mc_row_free(&rows[i]);
+    }
+}
+
+/* Infinite variance: rows that declare it, or whose tail class is infinite,
+ * give their series no theory, efficiency, time or rank; the other series
+ * still rank. Time to accuracy: along the fitted slope, never below one
+ * sample, never past a bias floor; a zero integral has no relative time. */
+static void infinite_and_times(void)
+{
+    mc_row rows[12];
+    size_t k = 0;
+    const uint64_t ns[3] = {64, 256, 1024};
+    const char *ig = "inverse-power:p=0.75,s=0.3";
+    for (int i = 0; i < 3; i++) {
+        double n = (double)ns[i];
+        rows[k] = make_row(ig, "uniform", ns[i], 2.0 / n, 10.0, 4.0, 0.1, -1.0);
+        rows[k++].second_moment_infinite = true;
+        rows[k] = make_row(ig, "importance:technique=power", ns[i], 1.0 / n, 10.0, 4.0, 0.1, -1.0);
+        rows[k++].pareto_k = i == 2 ? 0.7 : 0.2; /* the tail fit finds it at the largest n */
+        /* stratified, V = 1/n^2: 1% of 4 is reached at n = 25 (projected down) */
+        rows[k++] = make_row(ig, "stratified:technique=uniform", ns[i], 1.0 / (n * n), 10.0, 4.0,
+                             0.1, -2.0);
+        rows[k++] = make_row("zero", "uniform", ns[i], 1.0 / n, 10.0, 0.0, 0.0, -1.0);
+    }
+    for (size_t i = 0; i < k; i++)
+        if (!strcmp(rows[i].integrand, "zero")) {
+            rows[i].mean = rows[i].bias = 0.0;
+        }
+    mc_analysis a;
+    mc_error err = {{0}};
+    mc_status s = mc_analysis_build(rows, k, &a, &err);
+    if (!check(s == MC_OK && a.group_count == 2, "infinite-variance rows analyse")) {
+        mc_analysis_free(&a);
+        return;
+    }
+    const mc_group *g = &a.groups[0];
+    size_t flagged = 0, crowned = 0, theory = 0;
+    for (size_t i = 0; i < g->count; i++) {
+        const mc_series *se = &a.series[g->series[i]];
+        if (strcmp(se->estimator, "stratified:technique=uniform")) {
+            flagged += se->infinite_variance && se->rank == 0 && isnan(se->efficiency) &&
+                       se->time[0].kind == MC_TIME_NONE;
+            theory += !isnan(se->theory_slope);
+        }
+        crowned += g->winner == g->series[i] && se->infinite_variance;
+    }
+    check(flagged == 2 && theory == 0 && crowned == 0 && g->ranked == 1,
+          "declared and tail-class infinite series: %zu of 2 flagged without rank, efficiency "
+          "or time; %zu with a theory slope; %zu crowned; %zu ranked",
+          flagged, theory, crowned, g->ranked);
+    const mc_series *st = NULL;
+    for (size_t i = 0; i < g->count; i++)
+        if (!strcmp(a.series[g->series[i]].estimator, "stratified:technique=uniform"))
+            st = &a.series[g->series[i]];
+    /* Projected down from n = 64 along slope -2: V(n) = 1/n^2 = (0.04)^2 at n = 25. */
+    double want = 25.0 * 10e-9;
+    check(st && st->time[0].kind == MC_TIME_PROJECTED && fabs(st->time[0].seconds - want) < 1e-9 * want &&
+              st->time[0].lo <= want && st->time[0].hi >= want,
+          "stratified, 1%% below the measured n: projected along its slope -2 to n = 25 "
+          "(%.4g s, [%.4g, %.4g])",
+          st ? st->time[0].seconds : NAN, st ? st->time[0].lo : NAN, st ? st->time[0].hi : NAN);
+    /* 0.1% of 4 is reached at n = 250: interpolated between n = 64 and 256. */
+    check(st && st->time[1].kind == MC_TIME_INTERPOLATED,
+          "stratified, 0.1%% between measured cells: %s", st ? mc_time_kind_name(st->time[1].kind) : "");
+    const mc_series *z = &a.series[a.groups[1].series[0]];
+    check(z->zero_integral && z->time[0].kind == MC_TIME_NONE && !z->time[0].bias_floor,
+          "a zero integral has no time to a relative error (not a bias floor)");
+    mc_analysis_free(&a);
+}
+
 int main(void)
 {
     level = mc_sidak(0.01, STAT_CHECKS);
@@ -313,5 +466,7 @@ int main(void)
     chi_square_noise();
     figures();
     theory_column();
+    ties();
+    infinite_and_times();
     return check_summary();
 }
