@@ -12,6 +12,13 @@
  *    many series (guide lines aside) as sweep.csv has estimators on that
  *    integrand with a variance above rounding, each named after one of them;
  *    the suite chart lists uniform and each estimator that has a bar;
+ *  - every table row names its integrand by its full canonical spec;
+ *  - time to accuracy: a stratified series measured only at large n projects
+ *    its time to 1% along its own slope, never (by its pessimistic bound)
+ *    below what a direct sweep at small n needs (projected_time);
+ *  - inverse-power:p=0.75 (infinite variance by declaration): summary.csv
+ *    gives no theory slope and no rank, flags each series, and report.md
+ *    crowns none;
  *  - without gnuplot on PATH the sweep still succeeds with one warning, writes
  *    sweep.csv and report.md (which says why there are no charts) and no image.
  * No statistics: every check is deterministic. Exit 77 when gnuplot is absent
@@ -197,6 +204,144 @@ static int run(const char *cmd)
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
+/* Field `column` of the line of summary.csv text whose first two fields are
+ * integrand and estimator, into buf ("" when absent). Fields may be quoted
+ * (specs hold commas) but hold no quote themselves. */
+static void summary_field(const char *text, const char *integrand, const char *estimator,
+                          const char *column, char *buf, size_t size)
+{
+    buf[0] = 0;
+    int want = -1, c = 0;
+    for (const char *h = text; *h && *h != '\n'; c++) {
+        size_t len = strcspn(h, ",\n");
+        if (strlen(column) == len && !strncmp(h, column, len))
+            want = c;
+        h += len + (h[len] == ',');
+    }
+    for (const char *line = strchr(text, '\n'); want >= 0 && line && line[1]; line = strchr(line + 1, '\n')) {
+        char fields[3][1024] = {{0}};
+        const char *p = line + 1;
+        for (int f = 0; f <= want && *p && *p != '\n'; f++) {
+            bool quoted = *p == '"';
+            p += quoted;
+            size_t len = quoted ? strcspn(p, "\"") : strcspn(p, ",\n");
+            char *dst = f < 2 ? fields[f] : fields[2];
+            size_t cap = sizeof fields[0] - 1;
+            snprintf(dst, cap, "%.*s", (int)(len < cap ? len : cap), p);
+            p += len + quoted;
+            p += *p == ',';
+        }
+        if (!strcmp(fields[0], integrand) && !strcmp(fields[1], estimator)) {
+            size_t len = strlen(fields[2]);
+            len = len < size - 1 ? len : size - 1;
+            memcpy(buf, fields[2], len);
+            buf[len] = 0;
+            return;
+        }
+    }
+}
+
+/* Time to 1% of stratified sampling on genz-oscillatory:d=2 (variance
+ * ~ n^-2), measured only at n = 2^16 to 2^19, where the RMSE is far below 1%:
+ * the time is projected down along the fitted slope. A second sweep at small n
+ * finds the n that reaches 1% directly (the first power of 2 whose relative
+ * RMSE is at most 1%, so the crossing lies between n/2 and n). The pessimistic
+ * bound of the projection, in samples (its seconds over the anchor cell's
+ * cost of one sample, since timing is never compared across runs), must be
+ * at least n/2 (the 1/n law from n = 2^16 gives one sample). No statistics:
+ * the slope's interval carries the uncertainty. */
+static void projected_time(const char *mcvar, const char *tmp)
+{
+    const char *ig = "genz-oscillatory:d=2,a=2,u=0.5", *est = "stratified:technique=uniform";
+    char cmd[2048], path[1100];
+    snprintf(cmd, sizeof cmd,
+             "env PATH=/nonexistent '%s' sweep -i genz-oscillatory:d=2 -e stratified "
+             "-n 65536,131072,262144,524288 -m 16 -o '%s/large' >/dev/null 2>&1 && "
+             "env PATH=/nonexistent '%s' sweep -i genz-oscillatory:d=2 -e stratified "
+             "-n 16,32,64,128,256,512,1024,2048,4096 -m 64 -o '%s/small' >/dev/null 2>&1",
+             mcvar, tmp, mcvar, tmp);
+    int rc = run(cmd);
+    snprintf(path, sizeof path, "%s/large/summary.csv", tmp);
+    char *summary = slurp(path, NULL);
+    mc_row *large = NULL, *small = NULL;
+    size_t nl = 0, ns = 0;
+    mc_error err = {{0}};
+    snprintf(path, sizeof path, "%s/large/sweep.csv", tmp);
+    mc_status s = mc_csv_read(path, &large, &nl, &err);
+    snprintf(path, sizeof path, "%s/small/sweep.csv", tmp);
+    if (!s)
+        s = mc_csv_read(path, &small, &ns, &err);
+    if (!check(rc == 0 && summary && !s && nl == 4 && ns == 9,
+               "two stratified sweeps (large n, small n) run: exit %d, %zu and %zu rows", rc, nl,
+               ns))
+        goto done;
+    char kind[64], hi[64], point[64];
+    summary_field(summary, ig, est, "time_to_1pct_kind", kind, sizeof kind);
+    summary_field(summary, ig, est, "time_to_1pct_hi_s", hi, sizeof hi);
+    summary_field(summary, ig, est, "time_to_1pct_s", point, sizeof point);
+    double one_sample = large[0].ns_per_sample * 1e-9;
+    for (size_t i = 0; i < nl; i++)
+        if (large[i].n == 65536)
+            one_sample = large[i].ns_per_sample * 1e-9;
+    double n_hi = atof(hi) / one_sample, n_point = atof(point) / one_sample;
+    uint64_t n_direct = 0;
+    for (size_t i = 0; i < ns && !n_direct; i++)
+        if (small[i].rel_rmse <= 0.01)
+            n_direct = small[i].n;
+    check(!strcmp(kind, "projected") && n_direct > 0 && n_hi >= 0.5 * (double)n_direct &&
+              n_point >= 1.0,
+          "stratified measured at n >= 2^16 only: time to 1%% %s, %.0f samples (pessimistic "
+          "%.0f) against %llu measured directly (the crossing above %llu)",
+          kind, n_point, n_hi, (unsigned long long)n_direct, (unsigned long long)n_direct / 2);
+done:
+    free(summary);
+    for (size_t i = 0; i < nl; i++)
+        mc_row_free(&large[i]);
+    for (size_t i = 0; i < ns; i++)
+        mc_row_free(&small[i]);
+    free(large);
+    free(small);
+}
+
+/* inverse-power:p=0.75: every technique's second moment is infinite
+ * (uniform for p >= 1/2, power for 2p - s >= 1, s = 0.3), so summary.csv has
+ * no theory slope and no rank for any series, each flagged, and report.md
+ * crowns none. */
+static void infinite_series(const char *mcvar, const char *tmp)
+{
+    char cmd[2048], path[1100];
+    snprintf(cmd, sizeof cmd,
+             "env PATH=/nonexistent '%s' sweep -i inverse-power:p=0.75 -n 64,256,1024 -m 16 "
+             "-o '%s/inf' >/dev/null 2>&1",
+             mcvar, tmp);
+    int rc = run(cmd);
+    snprintf(path, sizeof path, "%s/inf/summary.csv", tmp);
+    char *summary = slurp(path, NULL);
+    snprintf(path, sizeof path, "%s/inf/report.md", tmp);
+    char *md = slurp(path, NULL);
+    const char *ig = "inverse-power:p=0.75,s=0.3";
+    const char *ests[] = {"uniform", "importance:technique=power", "stratified:technique=uniform",
+                          "mis:heuristic=balance,techniques=[uniform,power],fractions=[0.5,0.5]"};
+    size_t good = 0;
+    for (size_t i = 0; summary && i < 4; i++) {
+        char theory[64], rank[64], flag[64];
+        summary_field(summary, ig, ests[i], "theory_slope", theory, sizeof theory);
+        summary_field(summary, ig, ests[i], "rank", rank, sizeof rank);
+        summary_field(summary, ig, ests[i], "infinite_variance", flag, sizeof flag);
+        good += !theory[0] && !rank[0] && !strcmp(flag, "1");
+        if (theory[0] || rank[0] || strcmp(flag, "1"))
+            printf("# %s: theory '%s', rank '%s', infinite_variance '%s'\n", ests[i], theory,
+                   rank, flag);
+    }
+    check(rc == 0 && good == 4 && md && strstr(md, "| `inverse-power:p=0.75,s=0.3` | none ranked") &&
+              strstr(md, "**infinite variance**"),
+          "inverse-power:p=0.75: %zu of 4 series with an empty theory slope, no rank and the "
+          "infinite_variance flag; report.md crowns none",
+          good);
+    free(summary);
+    free(md);
+}
+
 static void without_gnuplot(const char *mcvar, const char *tmp)
 {
     char cmd[2048], dir[1024], path[1100];
@@ -241,6 +386,8 @@ int main(void)
         return 1;
     }
     without_gnuplot(mcvar, tmp);
+    projected_time(mcvar, tmp);
+    infinite_series(mcvar, tmp);
     if (!gnuplot_on_path()) {
         printf("gnuplot is not installed: the chart checks are skipped\n");
         check_summary();
@@ -277,7 +424,7 @@ int main(void)
     size_t winner_lines = 0;
     for (size_t g = 0; s == MC_OK && g < a.group_count; g++) {
         char line[512];
-        snprintf(line, sizeof line, "| %02zu | `%s` | `", g + 1, a.groups[g].integrand);
+        snprintf(line, sizeof line, "| `%s` | ", a.groups[g].integrand);
         winner_lines += strstr(md, line) != NULL;
     }
     check(s == MC_OK && winner_lines == a.group_count && strstr(md, "## Which estimator wins") &&
@@ -285,6 +432,16 @@ int main(void)
           "report.md: the winners table has a line for each of %zu integrands (%zu found), the "
           "efficiency matrix and the time to 1%%",
           a.group_count, winner_lines);
+    size_t labelled = 0;
+    for (size_t g = 0; s == MC_OK && g < a.group_count; g++) {
+        char line[512];
+        snprintf(line, sizeof line, "\n| `%s` |", a.groups[g].integrand);
+        labelled += strstr(md, line) != NULL;
+    }
+    check(s == MC_OK && labelled == a.group_count && !strstr(md, "\n| 01 "),
+          "report.md: the efficiency matrix labels each of %zu integrands by its full canonical "
+          "spec (%zu found), never by a number",
+          a.group_count, labelled);
     check_linked_files(dir, md);
 
     for (size_t g = 0; s == MC_OK && g < a.group_count; g++) {
