@@ -116,24 +116,6 @@ static double row_efficiency(const mc_row *row)
     return 1.0 / (row->variance * t);
 }
 
-double mc_time_to_rel_rmse(const mc_row *row, double r, bool bias_significant)
-{
-    double target = r * row_scale(row);
-    target *= target;
-    if (bias_significant)
-        target -= row->bias * row->bias;
-    if (!(target > 0.0))
-        return INFINITY;
-    /* No estimate costs less than one sample, however small its variance. */
-    double one_sample = row->ns_per_sample * 1e-9;
-    double eff = row_efficiency(row);
-    if (isnan(eff))
-        return NAN;
-    if (isinf(eff))
-        return one_sample;
-    return fmax(1.0 / (eff * target), one_sample);
-}
-
 /* The theory of a series: the variance order its rows record (the driver
  * writes the estimator's declared order, estimators/estimator.h), when every
  * row states the same one; NaN otherwise. */

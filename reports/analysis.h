@@ -86,11 +86,6 @@ bool mc_row_zero_variance(const mc_row *row);
 /* The relative bias a zero-variance row may show from rounding alone. */
 #define MC_ZERO_BIAS 1e-12
 
-/* Seconds to reach relative RMSE r at row's efficiency along the 1/n law,
- * 1 / (eff (r |I|)^2) (sweep.csv's per-cell time_to_1pct_s); bias_significant
- * subtracts the squared bias from the target. */
-double mc_time_to_rel_rmse(const mc_row *row, double r, bool bias_significant);
-
 /* The slope is tested against theory from this many points: with 3, the
  * family-corrected t quantile on 1 degree of freedom (63.7 at 0.01) is so wide
  * that the test could practically never fire. */

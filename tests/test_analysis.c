@@ -240,7 +240,7 @@ static void figures(void)
     /* Stratified on gauss: relative RMSE 0.031 at n = 64, 0.0078 at n = 256, so 1% lies
      * between them and is read off the series, not extrapolated from n = 1024. */
     double t64 = 64 * 12e-9, t256 = 256 * 12e-9;
-    double law = mc_time_to_rel_rmse(&a.rows[best->at], 0.01, false);
+    double law = 1.0 / (best->efficiency * 0.005 * 0.005); /* the 1/n law from n = 1024 */
     check(best->time[0].seconds > t64 && best->time[0].seconds < t256 && best->time[0].seconds > law,
           "stratified: time to 1%% %.4g s lies between the cells at n = 64 (%.3g s) and 256 "
           "(%.3g s), above the 1/n law from n = 1024 (%.3g s)",
