@@ -379,8 +379,12 @@ static mc_status analyse_series(mc_analysis *a, mc_series *se, mc_error *err)
     free(y);
     se->at = se->rows[se->count - 1];
     const mc_row *at = &a->rows[se->at];
+    /* The tail class of the largest n, the cell with the most samples: k-hat
+     * of a few hundred samples at small n can reach the infinite class on a
+     * bounded integrand. */
+    se->infinite_variance = infinite_variance(at);
     for (size_t i = 0; i < se->count; i++)
-        se->infinite_variance |= infinite_variance(&a->rows[se->rows[i]]);
+        se->infinite_variance |= a->rows[se->rows[i]].second_moment_infinite;
     se->undefined_variance = isnan(at->variance);
     se->zero_integral = !(row_scale(at) > 0.0) || at->reference == 0.0;
     se->pareto_k = at->pareto_k;

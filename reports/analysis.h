@@ -41,7 +41,8 @@
  *
  * A series has an infinite variance when the integrand declares the second
  * moment of the techniques it samples infinite (mc_row.second_moment_infinite)
- * or a row's tail fit falls in the infinite class (core/pareto.h); it then
+ * or the tail fit of its largest-n row falls in the infinite class
+ * (core/pareto.h); it then
  * has no theory slope, no efficiency, no time and no rank.
  *
  * A bias flag on a row is a two-sided t-test of bias / bias_stderr with M - 1
