@@ -6,7 +6,9 @@
  * (exr_add_channel), exr_write_header, then per chunk of scanlines
  * exr_write_scanline_chunk_info and an encode pipeline (exr_encoding_*).
  * The library keeps channels sorted by name, so each pipeline channel is
- * matched to our data by its name. Reading mirrors it with exr_decoding_*. */
+ * matched to our data by its name. Reading mirrors it with exr_decoding_*.
+ * String attributes go in with exr_attr_set_string before the header is
+ * written and come back from exr_get_attribute_by_index. */
 #include "core/exr.h"
 
 #include <errno.h>
@@ -65,7 +67,46 @@ void mc_exr_image_free(mc_exr_image *img)
         free(img->channels[i].data);
     }
     free(img->channels);
+    for (size_t i = 0; i < img->n_attributes; i++) {
+        free(img->attributes[i].name);
+        free(img->attributes[i].value);
+    }
+    free(img->attributes);
     memset(img, 0, sizeof *img);
+}
+
+const char *mc_exr_attribute_value(const mc_exr_image *img, const char *name)
+{
+    for (size_t i = 0; i < img->n_attributes; i++)
+        if (!strcmp(img->attributes[i].name, name))
+            return img->attributes[i].value;
+    return NULL;
+}
+
+bool mc_exr_set_attribute(mc_exr_image *img, const char *name, const char *value)
+{
+    char *copy = strdup(value);
+    if (!copy)
+        return false;
+    for (size_t i = 0; i < img->n_attributes; i++)
+        if (!strcmp(img->attributes[i].name, name)) {
+            free(img->attributes[i].value);
+            img->attributes[i].value = copy;
+            return true;
+        }
+    mc_exr_attribute *grown =
+        realloc(img->attributes, (img->n_attributes + 1) * sizeof *grown);
+    char *key = strdup(name);
+    if (!grown || !key) {
+        if (grown)
+            img->attributes = grown;
+        free(copy);
+        free(key);
+        return false;
+    }
+    img->attributes = grown;
+    img->attributes[img->n_attributes++] = (mc_exr_attribute){key, copy};
+    return true;
 }
 
 /* The state our callbacks share: the file and the first error message. */
@@ -122,6 +163,8 @@ static mc_status write_pixels(exr_context_t ctx, const char *path, const mc_exr_
     for (size_t c = 0; c < img->n_channels && rv == EXR_ERR_SUCCESS; c++)
         rv = exr_add_channel(ctx, part, img->channels[c].name, EXR_PIXEL_FLOAT,
                              EXR_PERCEPTUALLY_LINEAR, 1, 1);
+    for (size_t a = 0; a < img->n_attributes && rv == EXR_ERR_SUCCESS; a++)
+        rv = exr_attr_set_string(ctx, part, img->attributes[a].name, img->attributes[a].value);
     if (rv == EXR_ERR_SUCCESS)
         rv = exr_write_header(ctx);
     if (rv != EXR_ERR_SUCCESS)
@@ -225,6 +268,23 @@ static mc_status read_pixels(exr_context_t ctx, const char *path, mc_exr_image *
     mc_status s = mc_exr_image_init(img, dw.max.x - dw.min.x + 1, dw.max.y - dw.min.y + 1, err);
     if (s)
         return s;
+    int32_t n_attributes = 0;
+    rv = exr_get_attribute_count(ctx, 0, &n_attributes);
+    for (int32_t a = 0; a < n_attributes && rv == EXR_ERR_SUCCESS; a++) {
+        const exr_attribute_t *attr = NULL;
+        rv = exr_get_attribute_by_index(ctx, 0, EXR_ATTR_LIST_FILE_ORDER, a, &attr);
+        if (rv != EXR_ERR_SUCCESS || attr->type != EXR_ATTR_STRING || !attr->string)
+            continue;
+        /* The stored string has a length and need not end in a NUL. */
+        char *value = strndup(attr->string->str ? attr->string->str : "",
+                              (size_t)(attr->string->length > 0 ? attr->string->length : 0));
+        bool kept = value && mc_exr_set_attribute(img, attr->name, value);
+        free(value);
+        if (!kept)
+            return mc_error_set(err, MC_EIO, "%s: out of memory", path);
+    }
+    if (rv != EXR_ERR_SUCCESS)
+        return exr_failure(path, "reading the attributes", rv, io, err);
     for (int c = 0; c < channels->num_channels; c++) {
         const exr_attr_chlist_entry_t *e = &channels->entries[c];
         if (e->x_sampling != 1 || e->y_sampling != 1)

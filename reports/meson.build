@@ -1,2 +1,2 @@
-lib_sources += files('csv.c', 'png.c')
+lib_sources += files('csv.c', 'png.c', 'preview.c')
 lib_sources += files('analysis.c', 'plots.c', 'report_md.c', 'check.c', 'bounds_file.c')

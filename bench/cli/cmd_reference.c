@@ -112,6 +112,8 @@ int mc_cmd_reference(int argc, char **argv)
     }
     mc_exr_image img;
     s = mc_exr_image_init(&img, r.width, r.height, &err);
+    if (!s && !mc_render_set_attributes(&img, &opt, r.estimator ? r.estimator : opt.estimator, argc, argv))
+        s = mc_error_set(&err, MC_EIO, "out of memory");
     static const char *const names[3] = {"R", "G", "B"};
     static const char *const se_names[3] = {"stderr.R", "stderr.G", "stderr.B"};
     size_t n = (size_t)r.width * (size_t)r.height, exact = 0;

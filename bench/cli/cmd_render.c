@@ -28,17 +28,53 @@
 #include "estimators/estimator.h"
 #include "integrands/pixel/pixel.h"
 #include "reports/csv.h"
-#include "reports/png.h"
+#include "reports/preview.h"
 
 /* ---- outputs --------------------------------------------------------------- */
 
-static mc_status write_exr(const char *path, const mc_render_result *r, mc_error *err)
+bool mc_render_set_attributes(mc_exr_image *img, const mc_render_options *opt,
+                              const char *estimator, int argc, char **argv)
+{
+    mc_strbuf line = {0};
+    mc_strbuf_printf(&line, "mcvar");
+    for (int i = 0; i < argc; i++) {
+        bool plain = argv[i][0] && !argv[i][strcspn(argv[i], " \t\n'\"\\$`*?[]()<>|&;")];
+        if (plain) {
+            mc_strbuf_printf(&line, " %s", argv[i]);
+            continue;
+        }
+        mc_strbuf_printf(&line, " '");
+        for (const char *p = argv[i]; *p; p++)
+            mc_strbuf_printf(&line, *p == '\'' ? "'\\''" : "%c", *p);
+        mc_strbuf_printf(&line, "'");
+    }
+    char *command = mc_strbuf_take(&line);
+    char spp[32], replicates[32], seed[32];
+    snprintf(spp, sizeof spp, "%llu", (unsigned long long)opt->spp);
+    snprintf(replicates, sizeof replicates, "%llu", (unsigned long long)opt->replicates);
+    snprintf(seed, sizeof seed, "%llu", (unsigned long long)opt->seed);
+    bool ok = command && mc_exr_set_attribute(img, "mcvar:version", MC_VERSION) &&
+              mc_exr_set_attribute(img, "mcvar:command", command) &&
+              mc_exr_set_attribute(img, "mcvar:scene", opt->scene) &&
+              mc_exr_set_attribute(img, "mcvar:estimator", estimator) &&
+              mc_exr_set_attribute(img, "mcvar:spp", spp) &&
+              mc_exr_set_attribute(img, "mcvar:replicates", replicates) &&
+              mc_exr_set_attribute(img, "mcvar:seed", seed);
+    free(command);
+    return ok;
+}
+
+static mc_status write_exr(const char *path, const mc_render_options *opt,
+                           const mc_render_result *r, const char *estimator, int argc,
+                           char **argv, mc_error *err)
 {
     static const char *const names[3] = {"R", "G", "B"};
     mc_exr_image img;
     mc_status s = mc_exr_image_init(&img, r->width, r->height, err);
     if (s)
         return s;
+    if (!mc_render_set_attributes(&img, opt, estimator, argc, argv))
+        s = mc_error_set(err, MC_EIO, "out of memory");
     size_t n = (size_t)r->width * (size_t)r->height;
     char name[32];
     for (int c = 0; c < 3 && !s; c++) {
@@ -73,25 +109,32 @@ static mc_status write_exr(const char *path, const mc_render_result *r, mc_error
     return s;
 }
 
-/* sRGB's transfer function (IEC 61966-2-1). */
-static unsigned char srgb8(double v)
-{
-    v = mc_clamp(isnan(v) ? 0.0 : v, 0.0, 1.0);
-    double e = v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
-    return (unsigned char)lrint(255.0 * e);
-}
-
-static mc_status write_png(const char *path, const mc_render_result *r, mc_error *err)
+/* The false-colour maps beside the preview: the luminance of the per-pixel
+ * variance, and where a reference exists the relative error of the
+ * luminance, |Y(mean) - Y(ref)| / Y(ref) (0 where both are 0), each on
+ * the log10 scale of mc_false_colour_range; the ranges go to lo[2], hi[2]. */
+static mc_status write_maps(const char *variance_png, const char *relerr_png,
+                            const mc_render_result *r, double lo[2], double hi[2], mc_error *err)
 {
     size_t n = (size_t)r->width * (size_t)r->height;
-    unsigned char *rgb = malloc(3 * n);
-    if (!rgb)
+    double *v = malloc(n * sizeof *v);
+    if (!v)
         return mc_error_set(err, MC_EIO, "out of memory");
     for (size_t i = 0; i < n; i++)
-        for (int c = 0; c < 3; c++)
-            rgb[3 * i + (size_t)c] = srgb8(r->mean[c][i]);
-    mc_status s = mc_png_write_rgb8(path, rgb, r->width, r->height, err);
-    free(rgb);
+        v[i] = mc_luminance(r->variance[0][i], r->variance[1][i], r->variance[2][i]);
+    mc_false_colour_range(v, n, false, &lo[0], &hi[0]);
+    mc_status s =
+        mc_false_colour_write(variance_png, v, r->width, r->height, false, lo[0], hi[0], err);
+    if (!s && r->has_reference) {
+        for (size_t i = 0; i < n; i++) {
+            double y = mc_luminance(r->mean[0][i], r->mean[1][i], r->mean[2][i]);
+            double ref = mc_luminance(r->reference[0][i], r->reference[1][i], r->reference[2][i]);
+            v[i] = y == ref ? 0.0 : fabs(y - ref) / fabs(ref);
+        }
+        mc_false_colour_range(v, n, false, &lo[1], &hi[1]);
+        s = mc_false_colour_write(relerr_png, v, r->width, r->height, false, lo[1], hi[1], err);
+    }
+    free(v);
     return s;
 }
 
@@ -130,7 +173,8 @@ static mc_status write_csv(const char *path, const mc_row *row, const mc_render_
         line[--len] = '\0';
     mc_strbuf out = {0};
     mc_strbuf_printf(&out, "%s,width,height,mse,rel_mse,rays_per_second,dims_per_sample,"
-                           "rays_per_sample\n", mc_csv_header);
+                           "rays_per_sample,mrse_pbrt,relerr_median,relerr_p99,"
+                           "relerr_nonfinite\n", mc_csv_header);
     char *key = row_key(line);
     /* Keep the other images' rows of an earlier file with the same header. */
     FILE *old = fopen(path, "r");
@@ -149,9 +193,17 @@ static mc_status write_csv(const char *path, const mc_row *row, const mc_render_
         fclose(old);
     }
     free(key);
-    mc_strbuf_printf(&out, "%s,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", line, width, height,
+    mc_strbuf_printf(&out, "%s,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g", line, width, height,
                      extra->mse, extra->rel_mse, extra->rays_per_second,
                      (double)r->counters.dims / samples, rays / samples);
+    /* Empty fields where there is no reference. */
+    const double robust[3] = {extra->mrse_pbrt, extra->relerr_median, extra->relerr_p99};
+    for (int k = 0; k < 3; k++)
+        mc_strbuf_printf(&out, isnan(robust[k]) ? "," : ",%.17g", robust[k]);
+    if (r->has_reference)
+        mc_strbuf_printf(&out, ",%llu\n", (unsigned long long)extra->relerr_nonfinite);
+    else
+        mc_strbuf_printf(&out, ",\n");
     free(line);
     mc_status s = mc_write_file_atomic(path, out.data, out.len, err);
     mc_strbuf_free(&out);
@@ -286,32 +338,55 @@ int mc_cmd_render(int argc, char **argv)
         return s;
     }
     char *name = mc_pixel_scene_short_name(opt.scene);
-    size_t len = strlen(dir) + strlen(name) + 16;
-    char *exr = malloc(len), *png = malloc(len), *csv = malloc(len);
+    size_t len = strlen(dir) + strlen(name) + 32;
+    char *exr = malloc(len), *png = malloc(len), *csv = malloc(len), *var_png = malloc(len),
+         *rel_png = malloc(len);
     snprintf(exr, len, "%s/%s.exr", dir, name);
     snprintf(png, len, "%s/%s.png", dir, name);
+    snprintf(var_png, len, "%s/%s.variance.png", dir, name);
+    snprintf(rel_png, len, "%s/%s.relerr.png", dir, name);
     snprintf(csv, len, "%s/render.csv", dir);
     mc_row row;
     mc_render_extra extra;
     mc_render_summary(&opt, &r, &row, &extra);
-    s = write_exr(exr, &r, &err);
+    double exposure = 1.0, lo[2] = {0, 0}, hi[2] = {0, 0};
+    const double *const mean[3] = {r.mean[0], r.mean[1], r.mean[2]};
+    s = write_exr(exr, &opt, &r, row.estimator, argc, argv, &err);
     if (!s)
-        s = write_png(png, &r, &err);
+        s = mc_preview_write(png, mean, r.width, r.height, &exposure, &err);
+    if (!s)
+        s = write_maps(var_png, rel_png, &r, lo, hi, &err);
     if (!s)
         s = write_csv(csv, &row, &extra, &r, &err);
-    if (s)
+    if (s) {
         fprintf(stderr, "mcvar render: %s\n", err.msg);
-    else
+    } else {
         printf("%s: %d x %d, %s, %llu spp x %llu replicates: mse %.6g, rel_mse %.6g, "
-               "%.3g rays/s, %.2f s\nwrote %s, %s, %s\n",
+               "%.3g rays/s, %.2f s\n",
                opt.scene, r.width, r.height, row.estimator, (unsigned long long)opt.spp,
                (unsigned long long)opt.replicates, extra.mse, extra.rel_mse,
-               extra.rays_per_second, r.wall_seconds, exr, png, csv);
+               extra.rays_per_second, r.wall_seconds);
+        if (r.has_reference)
+            printf("against the reference: mrse_pbrt %.6g, relerr median %.6g, p99 %.6g, "
+                   "%llu non-finite\n",
+                   extra.mrse_pbrt, extra.relerr_median, extra.relerr_p99,
+                   (unsigned long long)extra.relerr_nonfinite);
+        printf("preview exposure %.6g; variance.png log10 scale %.6g to %.6g", exposure, lo[0],
+               hi[0]);
+        if (r.has_reference)
+            printf("; relerr.png log10 scale %.6g to %.6g", lo[1], hi[1]);
+        printf("\nwrote %s, %s, %s, ", exr, png, var_png);
+        if (r.has_reference)
+            printf("%s, ", rel_png);
+        printf("%s\n", csv);
+    }
     mc_row_free(&row);
     mc_render_result_free(&r);
     free(exr);
     free(png);
     free(csv);
+    free(var_png);
+    free(rel_png);
     free(name);
     return s;
 }

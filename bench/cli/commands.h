@@ -9,6 +9,7 @@
 
 #include "bench/cli/cli.h"
 #include "bench/harness/image.h"
+#include "core/exr.h"
 
 int mc_cmd_sweep(int argc, char **argv);
 int mc_cmd_list(int argc, char **argv);
@@ -35,5 +36,11 @@ void mc_list_samplers(FILE *out);
  * after printing what is wrong. */
 int mc_render_parse_common(const mc_cli_command *cmd, int argc, char **argv,
                            mc_render_options *opt, const char **out);
+/* The string attributes of a render's or reference's EXR (cmd_render.c):
+ * mcvar:version, mcvar:command (mcvar and argv[0..argc), shell-quoted),
+ * mcvar:scene, mcvar:estimator (the canonical spec), mcvar:spp,
+ * mcvar:replicates and mcvar:seed. False when out of memory. */
+bool mc_render_set_attributes(mc_exr_image *img, const mc_render_options *opt,
+                              const char *estimator, int argc, char **argv);
 
 #endif

@@ -227,6 +227,51 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
     return MC_OK;
 }
 
+static int compare_doubles(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The p-quantile of v[0..n) (sorted in place; order statistic at
+ * floor(p (n - 1)), no interpolation), NaN when n = 0. */
+static double sorted_quantile(double *v, size_t n, double p)
+{
+    if (n == 0)
+        return NAN;
+    qsort(v, n, sizeof *v, compare_doubles);
+    return v[(size_t)floor(p * (double)(n - 1))];
+}
+
+/* mc_render_extra's errors against the reference (image.h). */
+static void reference_errors(const mc_render_result *r, mc_render_extra *extra)
+{
+    extra->mrse_pbrt = extra->relerr_median = extra->relerr_p99 = NAN;
+    extra->relerr_nonfinite = 0;
+    size_t n = (size_t)r->width * (size_t)r->height;
+    double *rel = r->has_reference ? malloc(3 * n * sizeof *rel) : NULL;
+    if (!rel)
+        return;
+    size_t finite = 0;
+    double sum_rse = 0.0;
+    for (int c = 0; c < 3; c++)
+        for (size_t i = 0; i < n; i++) {
+            double b = r->mean[c][i] - r->reference[c][i];
+            double rse = b * b / ((r->reference[c][i] + 0.01) * (r->reference[c][i] + 0.01));
+            if (isfinite(rse))
+                sum_rse += rse;
+            double e = b == 0 ? 0.0 : fabs(b) / fabs(r->reference[c][i]);
+            if (isfinite(e))
+                rel[finite++] = e;
+            else
+                extra->relerr_nonfinite++;
+        }
+    extra->mrse_pbrt = sum_rse / (3.0 * (double)n);
+    extra->relerr_median = sorted_quantile(rel, finite, 0.5);
+    extra->relerr_p99 = sorted_quantile(rel, finite, 0.99);
+    free(rel);
+}
+
 void mc_render_summary(const mc_render_options *opt, const mc_render_result *r, mc_row *row,
                        mc_render_extra *extra)
 {
@@ -305,4 +350,5 @@ void mc_render_summary(const mc_render_options *opt, const mc_render_result *r, 
     extra->rel_mse = rel_mse;
     double rays = (double)(r->counters.rays_camera + r->counters.rays_shadow + r->counters.rays_brdf);
     extra->rays_per_second = r->cpu_seconds > 0 ? rays / r->cpu_seconds : NAN;
+    reference_errors(r, extra);
 }

@@ -45,9 +45,22 @@ typedef struct mc_render_result {
  * (the relative MSE of Rousselle, Knaus and Zwicker, "Adaptive Sampling and
  * Reconstruction using Greedy Error Minimization", 2011, whose 0.01 keeps
  * black pixels from dominating). Without a reference, mse is the variance
- * alone. rays_per_second counts every ray over the sampling CPU time. */
+ * alone. rays_per_second counts every ray over the sampling CPU time.
+ *
+ * With a reference, the robust errors beside them: mrse_pbrt, the mean over
+ * pixels and channels of (mean_p - ref_p)^2 / (ref_p + 0.01)^2 (pbrt-v4's
+ * Image::MRSE, Pharr, Jakob and Humphreys, "Physically Based Rendering",
+ * 4th ed., 2023: the squared error of this one image, with 0.01 added to
+ * the reference before squaring; infinite terms skipped, the sum divided by
+ * every pixel and channel); and of the per-pixel relative errors
+ * |mean_p - ref_p| / |ref_p| (0 where both are 0) of all pixels and
+ * channels, the median and the 99th percentile of the finite ones and the
+ * count of the others (a non-zero mean over a zero reference). NaN (and 0
+ * non-finite) without a reference. */
 typedef struct mc_render_extra {
     double mse, rel_mse, rays_per_second;
+    double mrse_pbrt, relerr_median, relerr_p99;
+    uint64_t relerr_nonfinite;
 } mc_render_extra;
 
 /* Render opt->scene; caller frees r with mc_render_result_free. */
