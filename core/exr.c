@@ -273,7 +273,9 @@ static mc_status read_pixels(exr_context_t ctx, const char *path, mc_exr_image *
     for (int32_t a = 0; a < n_attributes && rv == EXR_ERR_SUCCESS; a++) {
         const exr_attribute_t *attr = NULL;
         rv = exr_get_attribute_by_index(ctx, 0, EXR_ATTR_LIST_FILE_ORDER, a, &attr);
-        if (rv != EXR_ERR_SUCCESS || attr->type != EXR_ATTR_STRING || !attr->string)
+        /* name and type are the part's own, which exr_add_part writes */
+        if (rv != EXR_ERR_SUCCESS || attr->type != EXR_ATTR_STRING || !attr->string ||
+            !strcmp(attr->name, "name") || !strcmp(attr->name, "type"))
             continue;
         /* The stored string has a length and need not end in a NUL. */
         char *value = strndup(attr->string->str ? attr->string->str : "",

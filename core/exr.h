@@ -9,7 +9,8 @@
  *
  * Besides its channels an image carries string attributes ("mcvar:seed" ->
  * "1"), written as OpenEXR header attributes of type string; reading returns
- * every string attribute of the header (the required ones are not strings). */
+ * every string attribute of the header but the part's name and type, which
+ * the writer sets itself. */
 #ifndef MC_EXR_H
 #define MC_EXR_H
 

@@ -20,10 +20,11 @@ int mc_cmd_render(int argc, char **argv);
 int mc_cmd_reference(int argc, char **argv);
 int mc_cmd_info(int argc, char **argv);
 int mc_cmd_points(int argc, char **argv);
+int mc_cmd_compare(int argc, char **argv);
 
 /* Each command's options, help and entry point (cli.h), in its own file. */
 extern const mc_cli_command mc_cli_sweep, mc_cli_list, mc_cli_warp, mc_cli_points, mc_cli_check,
-    mc_cli_bounds, mc_cli_render, mc_cli_reference, mc_cli_info;
+    mc_cli_bounds, mc_cli_render, mc_cli_reference, mc_cli_info, mc_cli_compare;
 
 /* `mcvar list warps`: every warp with its parameters (bench/cli/cmd_warp.c). */
 void mc_list_warps(FILE *out);

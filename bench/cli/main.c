@@ -23,6 +23,7 @@
 static const mc_cli_command *const commands[] = {
     &mc_cli_sweep, &mc_cli_list,  &mc_cli_warp,  &mc_cli_points, &mc_cli_render,
     &mc_cli_reference, &mc_cli_info, &mc_cli_check, &mc_cli_bounds,
+    &mc_cli_compare,
 };
 enum { N_COMMANDS = sizeof commands / sizeof *commands };
 
