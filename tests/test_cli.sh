@@ -81,6 +81,7 @@ declare -A accepted=(
   [info]="--spp"
   [check]="--bounds --alpha -t --block"
   [bounds]="--headroom -o -m -s --orderings --ordering-ratio"
+  [compare]="--reference --alpha -o"
 )
 "$mcvar" --help >"$tmp/top" 2>"$tmp/top.err"
 rc=$?

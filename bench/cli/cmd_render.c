@@ -4,14 +4,21 @@
  *   DIR/NAME.exr  FLOAT channels R, G, B (the mean of the M replicates),
  *                 variance.R/G/B (the variance of one estimate of spp samples),
  *                 and where a reference exists bias.R/G/B (mean - reference) and
- *                 relerr.R/G/B (|bias| / |reference|; 0 where both are 0).
- *   DIR/NAME.png  a preview: the mean clamped to [0, 1], sRGB-encoded.
+ *                 relerr.R/G/B (|bias| / |reference|; 0 where both are 0), and
+ *                 the string attributes of mc_render_set_attributes.
+ *   DIR/NAME.png  a preview of the mean (reports/preview.h: exposed on
+ *                 luminance, hue kept, sRGB, upscaled to 512 wide).
+ *   DIR/NAME.variance.png, DIR/NAME.relerr.png  false-colour maps of the
+ *                 variance's luminance and (with a reference) the luminance's
+ *                 relative error, with colour bars (write_maps).
  *   DIR/render.csv one row per image (a row of the same integrand, estimator,
  *                 n, M and seed is replaced): sweep.csv's columns averaged over
  *                 pixels and channels, then the extra columns of
  *                 mc_render_summary (bench/harness/image.h) and the work per
  *                 sample of one pixel (all three channels): dims_per_sample,
- *                 the primary numbers consumed, and rays_per_sample. */
+ *                 the primary numbers consumed, and rays_per_sample; then
+ *                 mrse_pbrt, relerr_median, relerr_p99, relerr_nonfinite
+ *                 (empty without a reference). */
 #include "bench/cli/commands.h"
 #include "bench/harness/image.h"
 
@@ -291,10 +298,14 @@ const mc_cli_command mc_cli_render = {
     .options = render_options,
     .details = "Writes DIR/NAME.exr (FLOAT channels R, G, B: the mean; variance.R/G/B: the "
                "variance of one estimate; where a reference exists bias.R/G/B and "
-               "relerr.R/G/B), DIR/NAME.png (a preview: the mean clamped to [0, 1], sRGB) and "
-               "DIR/render.csv (one row per image, replaced when the same image is rendered "
-               "again: the sweep.csv columns averaged over pixels and channels, then width, "
-               "height, mse, rel_mse, rays_per_second, dims_per_sample, rays_per_sample). The "
+               "relerr.R/G/B; string attributes mcvar:version, command, scene, estimator, spp, "
+               "replicates, seed), DIR/NAME.png (a preview exposed on luminance, hue kept, "
+               "sRGB, upscaled to at least 512 wide), DIR/NAME.variance.png and with a "
+               "reference DIR/NAME.relerr.png (false colour, log10, with a colour bar; stdout "
+               "gives the ranges) and DIR/render.csv (one row per image, replaced when the "
+               "same image is rendered again: the sweep.csv columns averaged over pixels and "
+               "channels, then width, height, mse, rel_mse, rays_per_second, dims_per_sample, "
+               "rays_per_sample, mrse_pbrt, relerr_median, relerr_p99, relerr_nonfinite). The "
                "last line on stdout names the files written.",
     .run = mc_cmd_render,
 };
