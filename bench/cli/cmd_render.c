@@ -45,6 +45,10 @@ bool mc_render_set_attributes(mc_exr_image *img, const mc_render_options *opt,
     mc_strbuf line = {0};
     mc_strbuf_printf(&line, "mcvar");
     for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "-t") && i + 1 < argc) {
+            i++; /* the image is the same for any thread count, and so is its file */
+            continue;
+        }
         bool plain = argv[i][0] && !argv[i][strcspn(argv[i], " \t\n'\"\\$`*?[]()<>|&;")];
         if (plain) {
             mc_strbuf_printf(&line, " %s", argv[i]);

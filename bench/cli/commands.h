@@ -38,7 +38,8 @@ void mc_list_samplers(FILE *out);
 int mc_render_parse_common(const mc_cli_command *cmd, int argc, char **argv,
                            mc_render_options *opt, const char **out);
 /* The string attributes of a render's or reference's EXR (cmd_render.c):
- * mcvar:version, mcvar:command (mcvar and argv[0..argc), shell-quoted),
+ * mcvar:version, mcvar:command (mcvar and argv[0..argc), shell-quoted,
+ * without -t THREADS, so that the file is the same for any thread count),
  * mcvar:scene, mcvar:estimator (the canonical spec), mcvar:spp,
  * mcvar:replicates and mcvar:seed. False when out of memory. */
 bool mc_render_set_attributes(mc_exr_image *img, const mc_render_options *opt,

@@ -71,10 +71,11 @@ for name in full no-antialiasing no-depth-of-field no-motion-blur no-delta-light
         rm -f "$dir/out/render.csv"
         "$mcvar" render "$dir/$name.pbrt" -e mis --spp $spp -m 2 -t 1 -o "$dir/out" >/dev/null 2>&1
         # drop the quoted fields (the estimator's spec has commas), then read
-        # ns_per_sample (column 18) and rays_per_sample (the last)
+        # ns_per_sample (column 18) and rays_per_sample (found by its name)
         row=$(tail -n 1 "$dir/out/render.csv" | sed 's/"[^"]*"//g')
+        col=$(head -n 1 "$dir/out/render.csv" | tr , '\n' | grep -nx rays_per_sample | cut -d: -f1)
         ns=$(printf '%s\n' "$row" | awk -F, '{print $18}')
-        rays=$(printf '%s\n' "$row" | awk -F, '{print $NF}')
+        rays=$(printf '%s\n' "$row" | awk -F, -v c="$col" '{print $c}')
         if [ -z "$best" ] || [ "$(echo "$ns < $best" | bc -l)" = 1 ]; then best=$ns; fi
     done
     layout=$("$mcvar" info "$dir/$name.pbrt" 2>/dev/null | sed -n 's/^layout: //p')
