@@ -54,6 +54,14 @@ static int by_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+double mc_sorted_quantile(double *v, size_t n, double p)
+{
+    if (n == 0)
+        return NAN;
+    qsort(v, n, sizeof *v, by_double);
+    return v[(size_t)floor(p * (double)(n - 1))];
+}
+
 void mc_bootstrap_variance_interval(const double *y, size_t m, double alpha, size_t b,
                                     uint64_t seed, double *lo, double *hi)
 {

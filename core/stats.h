@@ -44,6 +44,10 @@ double mc_student_t_two_sided(double t, double dof);
 double mc_fdist_upper(double x, double dof1, double dof2);
 double mc_binomial_upper(unsigned k, double p, unsigned n); /* P(X >= k) */
 
+/* Sort v[0..n) in place and return its p-quantile as the order statistic at
+ * floor(p (n - 1)) (no interpolation); NaN when n = 0. */
+double mc_sorted_quantile(double *v, size_t n, double p);
+
 /* The per-test level that keeps the family-wise false-alarm rate at alpha over
  * m independent tests (Sidak 1967): 1 - (1 - alpha)^(1/m). */
 double mc_sidak(double alpha, double m);

@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/stats.h"
 #include "reports/png.h"
 
 int mc_preview_scale(int width)
@@ -23,12 +24,6 @@ int mc_preview_scale(int width)
 double mc_luminance(double r, double g, double b)
 {
     return 0.2126 * r + 0.7152 * g + 0.0722 * b;
-}
-
-static int compare_doubles(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
 }
 
 /* The p-quantile (order statistic floor(p (n - 1))) of the finite values of
@@ -45,11 +40,7 @@ static double quantile_of(const double *v, size_t n, double p, bool absolute, bo
         if (isfinite(x) && (!positive || x > 0))
             keep[k++] = x;
     }
-    double q = NAN;
-    if (k) {
-        qsort(keep, k, sizeof *keep, compare_doubles);
-        q = keep[(size_t)floor(p * (double)(k - 1))];
-    }
+    double q = mc_sorted_quantile(keep, k, p);
     free(keep);
     return q;
 }

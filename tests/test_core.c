@@ -188,6 +188,11 @@ static void test_quantiles(void)
     check(fabs(t - 2.0859634472658648) < 1e-9, "t 0.975 quantile, 20 dof = %.12g", t);
     double sidak = mc_sidak(0.05, 10);
     check(fabs(1 - pow(1 - sidak, 10) - 0.05) < 1e-12, "Sidak level over 10 tests: %.6g", sidak);
+    /* order statistics at floor(p (n - 1)): 0.5 -> index 2, 0.99 -> index 3 of 5 */
+    double v[5] = {3, 1, 5, 2, 4}, w[5] = {3, 1, 5, 2, 4};
+    double med = mc_sorted_quantile(v, 5, 0.5), p99 = mc_sorted_quantile(w, 5, 0.99);
+    check(med == 3 && p99 == 4 && isnan(mc_sorted_quantile(v, 0, 0.5)),
+          "sample quantiles: median %g (3), 0.99 %g (4), none of no values", med, p99);
 }
 
 static void test_files(void)

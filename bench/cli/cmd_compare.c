@@ -207,7 +207,7 @@ int mc_cmd_compare(int argc, char **argv)
         if (!s && k > 0)
             s = same_size(&in[k], &in[0], &err);
     }
-    double level = 1.0 - pow(1.0 - alpha, 1.0 / 3.0);
+    double level = mc_sidak(alpha, 3.0);
     double z_crit = mc_normal_quantile(1.0 - level / 2);
     bool differ = false;
     if (!s) {

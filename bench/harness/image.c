@@ -227,22 +227,6 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
     return MC_OK;
 }
 
-static int compare_doubles(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* The p-quantile of v[0..n) (sorted in place; order statistic at
- * floor(p (n - 1)), no interpolation), NaN when n = 0. */
-static double sorted_quantile(double *v, size_t n, double p)
-{
-    if (n == 0)
-        return NAN;
-    qsort(v, n, sizeof *v, compare_doubles);
-    return v[(size_t)floor(p * (double)(n - 1))];
-}
-
 /* mc_render_extra's errors against the reference (image.h). */
 static void reference_errors(const mc_render_result *r, mc_render_extra *extra)
 {
@@ -267,8 +251,8 @@ static void reference_errors(const mc_render_result *r, mc_render_extra *extra)
                 extra->relerr_nonfinite++;
         }
     extra->mrse_pbrt = sum_rse / (3.0 * (double)n);
-    extra->relerr_median = sorted_quantile(rel, finite, 0.5);
-    extra->relerr_p99 = sorted_quantile(rel, finite, 0.99);
+    extra->relerr_median = mc_sorted_quantile(rel, finite, 0.5);
+    extra->relerr_p99 = mc_sorted_quantile(rel, finite, 0.99);
     free(rel);
 }
 
