@@ -9,6 +9,7 @@
 
 #include "bench/cli/cli.h"
 #include "bench/harness/image.h"
+#include "core/exr.h"
 
 int mc_cmd_sweep(int argc, char **argv);
 int mc_cmd_list(int argc, char **argv);
@@ -19,10 +20,11 @@ int mc_cmd_render(int argc, char **argv);
 int mc_cmd_reference(int argc, char **argv);
 int mc_cmd_info(int argc, char **argv);
 int mc_cmd_points(int argc, char **argv);
+int mc_cmd_compare(int argc, char **argv);
 
 /* Each command's options, help and entry point (cli.h), in its own file. */
 extern const mc_cli_command mc_cli_sweep, mc_cli_list, mc_cli_warp, mc_cli_points, mc_cli_check,
-    mc_cli_bounds, mc_cli_render, mc_cli_reference, mc_cli_info;
+    mc_cli_bounds, mc_cli_render, mc_cli_reference, mc_cli_info, mc_cli_compare;
 
 /* `mcvar list warps`: every warp with its parameters (bench/cli/cmd_warp.c). */
 void mc_list_warps(FILE *out);
@@ -35,5 +37,12 @@ void mc_list_samplers(FILE *out);
  * after printing what is wrong. */
 int mc_render_parse_common(const mc_cli_command *cmd, int argc, char **argv,
                            mc_render_options *opt, const char **out);
+/* The string attributes of a render's or reference's EXR (cmd_render.c):
+ * mcvar:version, mcvar:command (mcvar and argv[0..argc), shell-quoted,
+ * without -t THREADS, so that the file is the same for any thread count),
+ * mcvar:scene, mcvar:estimator (the canonical spec), mcvar:spp,
+ * mcvar:replicates and mcvar:seed. False when out of memory. */
+bool mc_render_set_attributes(mc_exr_image *img, const mc_render_options *opt,
+                              const char *estimator, int argc, char **argv);
 
 #endif
