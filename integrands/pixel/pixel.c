@@ -226,23 +226,43 @@ static double visibility(const pixel_data *d, const mc_pixel_ctx *c, const doubl
     return mc_rt_occluded_at(&d->ps->rt, org, target, c->time) ? 0.0 : 1.0;
 }
 
+/* Points are evaluated in blocks whose shadow rays are traced together
+ * (mc_rt_occluded_many): a call of count > 1 shares one context (splitting's
+ * k inner samples of a camera sample, or a fixed context's batch), so its
+ * shadow rays leave one point, coherent; a call of one point traces its ray
+ * alone, as visibility() does. */
+enum { EVAL_BLOCK = 64 };
+
 static void pixel_eval(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
                        double *f, mc_counters *counters)
 {
     const pixel_data *d = data_of(ig);
     const mc_pixel_ctx *c = context(ig, ctx);
-    for (size_t i = 0; i < count; i++) {
-        const double *xi = x + i * MC_PIXEL_DIM_X;
-        double *fi = f + 3 * i;
-        if (!c) {
-            fi[0] = fi[1] = fi[2] = 0.0;
-            continue;
+    if (!c) {
+        for (size_t i = 0; i < 3 * count; i++)
+            f[i] = 0.0;
+        return;
+    }
+    for (size_t start = 0; start < count; start += EVAL_BLOCK) {
+        size_t m = count - start < EVAL_BLOCK ? count - start : EVAL_BLOCK;
+        mc_rt_segment segments[EVAL_BLOCK];
+        size_t which[EVAL_BLOCK];
+        bool blocked[EVAL_BLOCK];
+        size_t rays = 0;
+        for (size_t i = start; i < start + m; i++) {
+            const double *xi = x + i * MC_PIXEL_DIM_X;
+            if (contribution(d, c, xi, f + 3 * i) && shadow_needed(d, c, xi)) {
+                shadow_segment(d, c, xi, segments[rays].org, segments[rays].target);
+                segments[rays].time = c->time;
+                which[rays++] = i;
+            }
         }
-        if (contribution(d, c, xi, fi)) {
-            double v = visibility(d, c, xi, counters);
-            for (int k = 0; k < 3; k++)
-                fi[k] *= v;
-        }
+        counters->rays_shadow += rays;
+        mc_rt_occluded_many(&d->ps->rt, rays, segments, blocked);
+        for (size_t j = 0; j < rays; j++)
+            if (blocked[j])
+                for (int k = 0; k < 3; k++)
+                    f[3 * which[j] + k] *= 0.0; /* V = 0, as visibility() multiplies */
     }
 }
 

@@ -230,18 +230,35 @@ static void analytic_intersect(const struct RTCIntersectFunctionNArguments *args
     rh->hit.instID[0] = args->context->instID[0];
 }
 
+/* Field f of lane i of a ray packet of width N (Embree's RTCRayN layout:
+ * org_x org_y org_z tnear dir_x dir_y dir_z time tfar, N floats each). */
+enum { RAYN_ORG = 0, RAYN_TNEAR = 3, RAYN_DIR = 4, RAYN_TIME = 7, RAYN_TFAR = 8 };
+static float *rayn(struct RTCRayN *ray, unsigned n, int field, unsigned i)
+{
+    return (float *)ray + (size_t)field * n + i;
+}
+
 static void analytic_occluded(const struct RTCOccludedFunctionNArguments *args)
 {
-    assert(args->N == 1); /* only rtcOccluded1 is used */
-    if (!args->valid[0])
-        return;
+    /* N is 1 under rtcOccluded1 and the packet width under rtcOccluded1M,
+     * which traces its rays in packets; each valid lane is one ray, tested in
+     * double exactly as a single ray is. */
     const mc_rt_analytic *a = args->geometryUserPtr;
-    struct RTCRay *ray = (struct RTCRay *)args->ray;
-    mc_vec3 o = mc_vec3_make(ray->org_x, ray->org_y, ray->org_z);
-    mc_vec3 d = mc_vec3_make(ray->dir_x, ray->dir_y, ray->dir_z);
-    double t;
-    if (analytic_hit(a, o, d, ray->tnear, ray->tfar, ray->time, &t))
-        ray->tfar = -INFINITY;
+    unsigned n = args->N;
+    for (unsigned i = 0; i < n; i++) {
+        if (!args->valid[i])
+            continue;
+        struct RTCRayN *ray = args->ray;
+        mc_vec3 o = mc_vec3_make(*rayn(ray, n, RAYN_ORG, i), *rayn(ray, n, RAYN_ORG + 1, i),
+                                 *rayn(ray, n, RAYN_ORG + 2, i));
+        mc_vec3 d = mc_vec3_make(*rayn(ray, n, RAYN_DIR, i), *rayn(ray, n, RAYN_DIR + 1, i),
+                                 *rayn(ray, n, RAYN_DIR + 2, i));
+        double t;
+        float *tfar = rayn(ray, n, RAYN_TFAR, i);
+        if (analytic_hit(a, o, d, *rayn(ray, n, RAYN_TNEAR, i), *tfar, *rayn(ray, n, RAYN_TIME, i),
+                         &t))
+            *tfar = -INFINITY;
+    }
 }
 
 /* ---- building ------------------------------------------------------------ */
@@ -386,6 +403,23 @@ void mc_rt_free(mc_rt *rt)
 
 /* ---- queries ------------------------------------------------------------- */
 
+static mc_rt_recorder recorder;
+static void *recorder_user;
+
+void mc_rt_set_recorder(mc_rt_recorder record, void *user)
+{
+    recorder = record;
+    recorder_user = user;
+}
+
+static void record_ray(const struct RTCRay *ray, mc_rt_ray_kind kind)
+{
+    mc_rt_ray r = {.org = {ray->org_x, ray->org_y, ray->org_z},
+                   .dir = {ray->dir_x, ray->dir_y, ray->dir_z},
+                   .tfar = ray->tfar, .time = ray->time, .kind = kind};
+    recorder(recorder_user, &r);
+}
+
 static void init_ray(struct RTCRay *ray, const float org[3], mc_vec3 dir, float tfar, double s)
 {
     ray->org_x = org[0];
@@ -419,6 +453,8 @@ bool mc_rt_intersect_at(const mc_rt *rt, bool emitters_only, const float org[3],
     time = rh.ray.time;
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    if (recorder)
+        record_ray(&rh.ray, emitters_only ? MC_RT_RAY_BRDF : MC_RT_RAY_CAMERA);
     rtcIntersect1(emitters_only ? rt->emitters : rt->all, &context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
         return false;
@@ -462,16 +498,55 @@ bool mc_rt_occluded(const mc_rt *rt, const float org[3], const float target[3])
     return mc_rt_occluded_at(rt, org, target, 0.0);
 }
 
+/* The shadow ray of a segment: direction target - org, extent (0, 1). */
+static void segment_ray(struct RTCRay *ray, const float org[3], const float target[3], double s)
+{
+    mc_vec3 d = mc_vec3_make((double)target[0] - org[0], (double)target[1] - org[1],
+                             (double)target[2] - org[2]);
+    init_ray(ray, org, d, 1.0f, s);
+}
+
 bool mc_rt_occluded_at(const mc_rt *rt, const float org[3], const float target[3], double s)
 {
     struct RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     struct RTCRay ray;
-    mc_vec3 d = mc_vec3_make((double)target[0] - org[0], (double)target[1] - org[1],
-                             (double)target[2] - org[2]);
-    init_ray(&ray, org, d, 1.0f, s);
+    segment_ray(&ray, org, target, s);
+    if (recorder)
+        record_ray(&ray, MC_RT_RAY_SHADOW);
     rtcOccluded1(rt->all, &context, &ray);
     return ray.tfar < 0.0f;
+}
+
+/* Why rtcOccluded1M (Embree 3.13, AVX2, one thread, measured by the replay
+ * benchmark's batch figures on a loaded 2-core machine): the shadow rays of
+ * one shading point under splitting toward one light are coherent, and
+ * Embree traces an incoherent 1M stream as packets of its SIMD width; see
+ * bench/perf/bench_replay.c for the rates of rtcOccluded1 one by one beside
+ * rtcOccluded1M on the same rays. Blocks of at most MAX_BATCH rays keep the
+ * stream on the stack. */
+enum { MAX_BATCH = 64 };
+
+void mc_rt_occluded_many(const mc_rt *rt, size_t n, const mc_rt_segment *segments, bool *blocked)
+{
+    struct RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    struct RTCRay rays[MAX_BATCH];
+    for (size_t start = 0; start < n; start += MAX_BATCH) {
+        size_t m = n - start < MAX_BATCH ? n - start : MAX_BATCH;
+        for (size_t i = 0; i < m; i++) {
+            const mc_rt_segment *g = &segments[start + i];
+            segment_ray(&rays[i], g->org, g->target, g->time);
+            if (recorder)
+                record_ray(&rays[i], MC_RT_RAY_SHADOW);
+        }
+        if (m == 1)
+            rtcOccluded1(rt->all, &context, &rays[0]);
+        else
+            rtcOccluded1M(rt->all, &context, rays, (unsigned)m, sizeof rays[0]);
+        for (size_t i = 0; i < m; i++)
+            blocked[start + i] = rays[i].tfar < 0.0f;
+    }
 }
 
 /* Waechter and Binder (Ray Tracing Gems, ch. 6): offset the float bit pattern

@@ -29,7 +29,12 @@
  * rays are segments between two offset points, so they stop short of the light.
  *
  * Release order as in the Embree tutorials: attach then release each geometry,
- * commit, release the scenes before the device (mc_rt_device_release). */
+ * commit, release the scenes before the device (mc_rt_device_release).
+ *
+ * Recording (for the replay benchmark): a process-wide recorder, none
+ * normally (then the cost is one predictable branch per ray), sees every ray
+ * exactly as it goes to Embree, before it is traced, on the thread that
+ * traces it. */
 #ifndef MC_PIXEL_RT_H
 #define MC_PIXEL_RT_H
 
@@ -102,6 +107,32 @@ bool mc_rt_intersect(const mc_rt *rt, bool emitters_only, const float org[3], mc
  * surfaces) at shutter fraction s (mc_rt_occluded: at s = 0)? */
 bool mc_rt_occluded_at(const mc_rt *rt, const float org[3], const float target[3], double s);
 bool mc_rt_occluded(const mc_rt *rt, const float org[3], const float target[3]);
+
+/* Is anything on each segment org -> target of the n segments (both ends
+ * already offset off their surfaces) at shutter fraction time? blocked[i]
+ * gets the answer of mc_rt_occluded_at for segment i; traced together
+ * (rtcOccluded1M, see rt.c for why that call). */
+typedef struct mc_rt_segment {
+    float org[3], target[3];
+    double time;
+} mc_rt_segment;
+void mc_rt_occluded_many(const mc_rt *rt, size_t n, const mc_rt_segment *segments, bool *blocked);
+
+/* A ray as Embree gets it: origin, direction, extent (0, tfar), time (the
+ * shutter fraction), and its kind: intersections in `all` are camera rays,
+ * in `emitters` directionally sampled (brdf) rays, occlusion queries shadow
+ * rays (the pixel integrand's only uses of each). */
+typedef enum mc_rt_ray_kind { MC_RT_RAY_CAMERA, MC_RT_RAY_SHADOW, MC_RT_RAY_BRDF } mc_rt_ray_kind;
+typedef struct mc_rt_ray {
+    float org[3], dir[3];
+    float tfar, time;
+    mc_rt_ray_kind kind;
+} mc_rt_ray;
+typedef void (*mc_rt_recorder)(void *user, const mc_rt_ray *ray);
+/* Pass every ray traced from now on to record(user, ray) (NULL: none); called
+ * concurrently from every thread that traces. Set it only while no ray is
+ * being traced. */
+void mc_rt_set_recorder(mc_rt_recorder record, void *user);
 
 /* p moved off its surface along the unit normal n (to n's side), in float. */
 void mc_rt_offset(mc_vec3 p, mc_vec3 n, float out[3]);
