@@ -202,40 +202,49 @@ static void analytic_bounds(const struct RTCBoundsFunctionArguments *args)
     b->upper_x = hi[0], b->upper_y = hi[1], b->upper_z = hi[2];
 }
 
-static void analytic_intersect(const struct RTCIntersectFunctionNArguments *args)
-{
-    assert(args->N == 1); /* only rtcIntersect1 is used */
-    if (!args->valid[0])
-        return;
-    const mc_rt_analytic *a = args->geometryUserPtr;
-    struct RTCRayHit *rh = (struct RTCRayHit *)args->rayhit;
-    struct RTCRay *ray = &rh->ray;
-    mc_vec3 o = mc_vec3_make(ray->org_x, ray->org_y, ray->org_z);
-    mc_vec3 d = mc_vec3_make(ray->dir_x, ray->dir_y, ray->dir_z);
-    double t;
-    if (!analytic_hit(a, o, d, ray->tnear, ray->tfar, ray->time, &t))
-        return;
-    ray->tfar = (float)t;
-    mc_vec3 center, normal;
-    analytic_pose(a, ray->time, &center, &normal);
-    mc_vec3 p = mc_vec3_add(o, mc_vec3_scale(d, t));
-    mc_vec3 n = a->kind == MC_SHAPE_SPHERE ? mc_vec3_sub(p, center) : normal;
-    rh->hit.Ng_x = (float)n.x;
-    rh->hit.Ng_y = (float)n.y;
-    rh->hit.Ng_z = (float)n.z;
-    rh->hit.u = 0.0f;
-    rh->hit.v = 0.0f;
-    rh->hit.primID = args->primID;
-    rh->hit.geomID = args->geomID;
-    rh->hit.instID[0] = args->context->instID[0];
-}
-
 /* Field f of lane i of a ray packet of width N (Embree's RTCRayN layout:
  * org_x org_y org_z tnear dir_x dir_y dir_z time tfar, N floats each). */
 enum { RAYN_ORG = 0, RAYN_TNEAR = 3, RAYN_DIR = 4, RAYN_TIME = 7, RAYN_TFAR = 8 };
 static float *rayn(struct RTCRayN *ray, unsigned n, int field, unsigned i)
 {
     return (float *)ray + (size_t)field * n + i;
+}
+
+static void analytic_intersect(const struct RTCIntersectFunctionNArguments *args)
+{
+    /* N is 1 under rtcIntersect1 (the renderer's only call) and the packet
+     * width under rtcIntersect1M (the replay benchmark's camera-ray figure). */
+    const mc_rt_analytic *a = args->geometryUserPtr;
+    unsigned n = args->N;
+    struct RTCRayN *ray = (struct RTCRayN *)args->rayhit;
+    float *hit = (float *)args->rayhit + 12 * (size_t)n; /* RTCHitN after the 12 ray fields */
+    for (unsigned i = 0; i < n; i++) {
+        if (!args->valid[i])
+            continue;
+        mc_vec3 o = mc_vec3_make(*rayn(ray, n, RAYN_ORG, i), *rayn(ray, n, RAYN_ORG + 1, i),
+                                 *rayn(ray, n, RAYN_ORG + 2, i));
+        mc_vec3 d = mc_vec3_make(*rayn(ray, n, RAYN_DIR, i), *rayn(ray, n, RAYN_DIR + 1, i),
+                                 *rayn(ray, n, RAYN_DIR + 2, i));
+        float *tfar = rayn(ray, n, RAYN_TFAR, i);
+        double time = *rayn(ray, n, RAYN_TIME, i), t;
+        if (!analytic_hit(a, o, d, *rayn(ray, n, RAYN_TNEAR, i), *tfar, time, &t))
+            continue;
+        *tfar = (float)t;
+        mc_vec3 center, normal;
+        analytic_pose(a, time, &center, &normal);
+        mc_vec3 p = mc_vec3_add(o, mc_vec3_scale(d, t));
+        mc_vec3 ng = a->kind == MC_SHAPE_SPHERE ? mc_vec3_sub(p, center) : normal;
+        /* RTCHitN: Ng_x Ng_y Ng_z u v primID geomID instID[0], n each. */
+        hit[0 * n + i] = (float)ng.x;
+        hit[1 * n + i] = (float)ng.y;
+        hit[2 * n + i] = (float)ng.z;
+        hit[3 * n + i] = 0.0f;
+        hit[4 * n + i] = 0.0f;
+        unsigned ids[3] = {args->primID, args->geomID, args->context->instID[0]};
+        memcpy(&hit[5 * n + i], &ids[0], sizeof ids[0]);
+        memcpy(&hit[6 * n + i], &ids[1], sizeof ids[1]);
+        memcpy(&hit[7 * n + i], &ids[2], sizeof ids[2]);
+    }
 }
 
 static void analytic_occluded(const struct RTCOccludedFunctionNArguments *args)
@@ -245,10 +254,10 @@ static void analytic_occluded(const struct RTCOccludedFunctionNArguments *args)
      * double exactly as a single ray is. */
     const mc_rt_analytic *a = args->geometryUserPtr;
     unsigned n = args->N;
+    struct RTCRayN *ray = args->ray;
     for (unsigned i = 0; i < n; i++) {
         if (!args->valid[i])
             continue;
-        struct RTCRayN *ray = args->ray;
         mc_vec3 o = mc_vec3_make(*rayn(ray, n, RAYN_ORG, i), *rayn(ray, n, RAYN_ORG + 1, i),
                                  *rayn(ray, n, RAYN_ORG + 2, i));
         mc_vec3 d = mc_vec3_make(*rayn(ray, n, RAYN_DIR, i), *rayn(ray, n, RAYN_DIR + 1, i),
