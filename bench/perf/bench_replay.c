@@ -29,7 +29,8 @@
  *     the coherent flag: the most that batching camera rays could gain.
  *
  * Usage: bench_replay [SOURCE_ROOT] [--quick]; MCVAR_BENCH_QUICK=1 also
- * selects the quick mode (fewer samples, one timing run): a smoke run. */
+ * selects the quick mode (fewer samples, one timing run, no killeroo in the
+ * batching tables): a smoke run. */
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -406,13 +407,16 @@ int main(int argc, char **argv)
             }
     }
     printf("worst ratio %.2f (target >= 0.6)\n", worst);
+    /* Splitting needs n >= k = 16 for its k inner samples per camera sample. */
+    const run_config split_small = {quick ? 16 : 64, 2, quick ? 1 : 2};
+    const run_config split_large = {16, 2, 1};
     printf("batching:\n");
-    for (int sc = killeroo ? 0 : 1; sc < 2; sc++) {
+    for (int sc = killeroo && !quick ? 0 : 1; sc < 2; sc++) {
         const mc_pixel_scene *ps;
         mc_error err;
         if (mc_pixel_scene_get(scenes[sc], &ps, &err))
             continue;
-        shadow_batches(scenes[sc], names[sc], ps, sc == 0 ? &large : &small);
+        shadow_batches(scenes[sc], names[sc], ps, sc == 0 ? &split_large : &split_small);
         camera_batches(names[sc], ps);
     }
     clear_logs();

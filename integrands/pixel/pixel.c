@@ -290,19 +290,6 @@ static double pixel_eval_visibility(const mc_integrand *ig, const void *ctx, con
     return visibility(d, c, x, counters);
 }
 
-bool mc_pixel_shadow_ray(const mc_integrand *ig, const void *ctx, const double *x, float org[3],
-                         float target[3], double *time)
-{
-    const pixel_data *d = data_of(ig);
-    const mc_pixel_ctx *c = context(ig, ctx);
-    double rgb[3];
-    if (!c || !contribution(d, c, x, rgb) || !shadow_needed(d, c, x))
-        return false;
-    shadow_segment(d, c, x, org, target);
-    *time = c->time;
-    return true;
-}
-
 /* ---- techniques ------------------------------------------------------------ */
 
 static void uniform_sample(const mc_integrand *ig, const void *ctx, const double *u, size_t count,

@@ -167,11 +167,4 @@ int mc_pixel_layout(const mc_pixel_scene *ps, unsigned effects, char *buf, size_
  * dims, then geometry counts and whether a motion-blur BVH is built. */
 void mc_pixel_print_info(const mc_pixel_scene *ps, long spp, FILE *out);
 
-/* The shadow ray that evaluating x in the context of pixel integrand ig would
- * trace (for the ray benchmark): the segment and its shutter fraction (for
- * mc_rt_occluded_at); false when none would be traced. ctx is the outer
- * stage's context (NULL when d_outer is 0). */
-bool mc_pixel_shadow_ray(const mc_integrand *ig, const void *ctx, const double *x, float org[3],
-                         float target[3], double *time);
-
 #endif
