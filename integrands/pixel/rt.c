@@ -527,12 +527,15 @@ bool mc_rt_occluded_at(const mc_rt *rt, const float org[3], const float target[3
     return ray.tfar < 0.0f;
 }
 
-/* Why rtcOccluded1M (Embree 3.13, AVX2, one thread, measured by the replay
- * benchmark's batch figures on a loaded 2-core machine): the shadow rays of
- * one shading point under splitting toward one light are coherent, and
- * Embree traces an incoherent 1M stream as packets of its SIMD width; see
- * bench/perf/bench_replay.c for the rates of rtcOccluded1 one by one beside
- * rtcOccluded1M on the same rays. Blocks of at most MAX_BATCH rays keep the
+/* Why rtcOccluded1M: the shadow rays of one shading point under splitting
+ * toward one light are coherent, and Embree traces a 1M stream in packets of
+ * its SIMD width. Measured by the replay benchmark (bench/perf/bench_replay.c:
+ * the rays splitting:k=16,technique=light traced, runs of consecutive shadow
+ * rays of at most 64, one thread's CPU time; Embree 3.13, 2 shared cores):
+ * cornell-direct 1.33e7 rays/s one by one through rtcOccluded1, 2.44e7 through
+ * rtcOccluded1M (1.84x); killeroo-simple 6.74e6 and 8.67e6 (1.29x). A single
+ * ray goes through rtcOccluded1, so one-point calls (importance, mis with a
+ * camera stage) trace as before. Blocks of at most MAX_BATCH rays keep the
  * stream on the stack. */
 enum { MAX_BATCH = 64 };
 
