@@ -214,11 +214,10 @@ void mc_pixel_term_rgb(const mc_pixel_scene *ps, const mc_pixel_ctx *ctx, double
     const mc_material *m = &ps->scene.materials[ctx->material];
     for (size_t i = 0; i < ps->scene.n_point_lights; i++) {
         const mc_point_light *pl = &ps->scene.point_lights[i];
-        mc_vec3 d = mc_vec3_sub(pl->position, ctx->p);
-        double dist2 = mc_vec3_dot(d, d);
-        if (!(dist2 > 0))
+        mc_vec3 wi;
+        double dist, e[3];
+        if (!mc_delta_light_incident(pl, ctx->p, &wi, &dist, e))
             continue;
-        mc_vec3 wi = mc_vec3_scale(d, 1.0 / sqrt(dist2));
         double cos_s = mc_vec3_dot(ctx->ns, wi);
         if (mc_vec3_dot(ctx->ng, wi) <= 0 || cos_s <= 0)
             continue;
@@ -228,12 +227,16 @@ void mc_pixel_term_rgb(const mc_pixel_scene *ps, const mc_pixel_ctx *ctx, double
             continue;
         if ((ps->effects & MC_EFFECT_OCCLUDERS) &&
             mc_pixel_shadow_needed(ps, ctx->shape, ps->scene.n_shapes + i)) {
-            float target[3] = {(float)pl->position.x, (float)pl->position.y, (float)pl->position.z};
+            /* A distant light's shadow ray ends beyond everything. */
+            mc_vec3 y = pl->kind == MC_DELTA_DISTANT
+                            ? mc_vec3_add(ctx->p, mc_vec3_scale(wi, ps->far))
+                            : pl->position;
+            float target[3] = {(float)y.x, (float)y.y, (float)y.z};
             counters->rays_shadow++;
             if (mc_rt_occluded_at(&ps->rt, ctx->origin, target, ctx->time))
                 continue;
         }
         for (int c = 0; c < 3; c++)
-            rgb[c] += f[c] * pl->I[c] * cos_s / dist2;
+            rgb[c] += f[c] * e[c] * cos_s;
     }
 }

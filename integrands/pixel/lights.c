@@ -211,6 +211,40 @@ double mc_emitter_cone_density(const mc_emitter *e, mc_vec3 x)
     return mc_sphere_cone_pdf(axis, e->center, e->radius, x);
 }
 
+double mc_smoothstep(double x, double a, double b)
+{
+    if (a == b)
+        return x < a ? 0.0 : 1.0;
+    double t = fmin(fmax((x - a) / (b - a), 0.0), 1.0);
+    return t * t * (3.0 - 2.0 * t);
+}
+
+bool mc_delta_light_incident(const mc_point_light *l, mc_vec3 p, mc_vec3 *wi, double *dist,
+                             double e[3])
+{
+    double k = 1.0;
+    if (l->kind == MC_DELTA_DISTANT) {
+        *wi = l->dir;
+        *dist = INFINITY;
+    } else {
+        mc_vec3 d = mc_vec3_sub(l->position, p);
+        double dist2 = mc_vec3_dot(d, d);
+        if (!(dist2 > 0))
+            return false;
+        *dist = sqrt(dist2);
+        *wi = mc_vec3_scale(d, 1.0 / *dist);
+        k = 1.0 / dist2;
+        if (l->kind == MC_DELTA_SPOT)
+            k *= mc_smoothstep(-mc_vec3_dot(l->dir, *wi), l->cos_end, l->cos_start);
+    }
+    bool nonzero = false;
+    for (int c = 0; c < 3; c++) {
+        e[c] = l->I[c] * k;
+        nonzero |= e[c] != 0.0;
+    }
+    return nonzero;
+}
+
 /* Lambert's formula on the part of the polygon above the tangent plane
  * (Sutherland-Hodgman clipping against n . (v - x) >= 0). */
 double mc_polygon_irradiance(mc_vec3 x, mc_vec3 n, const mc_vec3 *v, int count)

@@ -14,9 +14,10 @@
  * in the cone it subtends. Area densities become solid-angle densities by
  * r^2 / |cos theta_l|.
  *
- * Point lights are not emitters here: a delta light cannot be importance-sampled
- * in solid angle, so the pixel integrand adds them deterministically in its
- * outer term, each with its shadow ray (integrands/pixel/pixel.c).
+ * Delta lights (point, spot, distant) are not emitters here: a delta light
+ * cannot be importance-sampled in solid angle, so the pixel integrand adds them
+ * deterministically in its outer term, each with its shadow ray
+ * (integrands/pixel/camera.c).
  *
  * The analytic irradiance from a uniform polygonal luminaire (Lambert 1760;
  * e.g. Arvo 1995, "Applications of irradiance tensors"):
@@ -91,6 +92,17 @@ mc_vec3 mc_emitter_sample_cone(const mc_emitter *e, mc_vec3 x, mc_vec2 u, mc_vec
  * the cone's rim, where rounding would put a direction that meets the sphere
  * just outside (a density of 0 where f is not). */
 double mc_emitter_cone_density(const mc_emitter *e, mc_vec3 x);
+
+/* The delta light l seen from p: the unit direction *wi toward it, its
+ * distance *dist (INFINITY for a distant light) and the rgb irradiance it
+ * brings to a surface facing it, e: I(-wi) / dist^2 for a point or spot light
+ * (a spot's I(w) = I smoothstep(cos_end, cos_start, dir . w), pbrt-v4's
+ * SpotLight::I), L for a distant one. False when e is 0. */
+bool mc_delta_light_incident(const mc_point_light *l, mc_vec3 p, mc_vec3 *wi, double *dist,
+                             double e[3]);
+/* pbrt-v4's SmoothStep(x, a, b): 0 below a, 1 above b, 3t^2 - 2t^3 between
+ * (a step at a when a == b). */
+double mc_smoothstep(double x, double a, double b);
 
 /* Irradiance factor G = E / L at x with unit normal n from a polygon v[count]
  * (count <= 8), clipped against the plane of n first: Lambert's formula. The

@@ -870,6 +870,22 @@ static mc_status d_named_material(parser *p, const token *d)
 
 /* ---------------------------------------------------------------- lights */
 
+/* A unit direction: ctm applied to v, which must not vanish. */
+static mc_status light_direction(parser *p, const token *d, mc_vec3 v, const char *what,
+                                 mc_vec3 *out)
+{
+    mc_vec3 w = mc_transform_vector(&p->gs.ctm[0], v);
+    double len = mc_vec3_length(w);
+    if (!(len > 0) || !isfinite(len))
+        return pbrt_fail_pos(p, d->line, d->col, "%s: \"from\" and \"to\" must differ (and "
+                             "the transform keep them apart)", what);
+    *out = mc_vec3_scale(w, 1.0 / len);
+    return MC_OK;
+}
+
+/* LightSource "point", "spot" and "distant": delta lights with pbrt-v4's
+ * parameters and normalisations (pbrt-v4 PointLight::Create, SpotLight::Create,
+ * DistantLight::Create; the rgb colors' illuminant is normalized to 1). */
 static mc_status d_light_source(parser *p, const token *d)
 {
     token type;
@@ -877,49 +893,81 @@ static mc_status d_light_source(parser *p, const token *d)
     if (s)
         return s;
     char show[64];
-    if (strcmp(type.text, "point")) {
-        static const char *const known[] = {"spot", "goniometric", "projection", "distant",
-                                            "infinite", NULL};
+    mc_delta_kind kind;
+    if (!strcmp(type.text, "point"))
+        kind = MC_DELTA_POINT;
+    else if (!strcmp(type.text, "spot"))
+        kind = MC_DELTA_SPOT;
+    else if (!strcmp(type.text, "distant"))
+        kind = MC_DELTA_DISTANT;
+    else {
+        static const char *const known[] = {"goniometric", "projection", "infinite", NULL};
         for (int i = 0; known[i]; i++)
             if (!strcmp(type.text, known[i]))
                 return pbrt_fail_pos(p, type.line, type.col,
-                                     "LightSource \"%s\" is not supported (point lights and "
-                                     "AreaLightSource \"diffuse\" are)",
+                                     "LightSource \"%s\" is not supported (point, spot, distant "
+                                     "and AreaLightSource \"diffuse\" are)",
                                      type.text);
         return pbrt_fail_pos(p, type.line, type.col, "unknown light \"%s\"",
                              pbrt_tok_show(&type, show));
     }
+    char what[64];
+    snprintf(what, sizeof what, "LightSource \"%s\"", type.text);
     static const double one[3] = {1, 1, 1};
-    double I[3], scale, power;
-    mc_vec3 from;
+    double I[3], scale, power = -1, cone = 30, delta = 5;
+    mc_vec3 from, to = mc_vec3_make(0, 0, 1);
     const param *pq;
-    if ((s = pbrt_get_rgb(p, "I", one, SPEC_ILLUMINANT, false, I, NULL)) ||
+    if ((s = pbrt_get_rgb(p, kind == MC_DELTA_DISTANT ? "L" : "I", one, SPEC_ILLUMINANT, false, I,
+                          NULL)) ||
         (s = pbrt_get_float_range(p, "scale", 1, 0, HUGE_VAL, CLOSED, "at least 0", &scale)) ||
-        (s = pbrt_get_float(p, "power", -1, false, &power, &pq)) ||
+        (s = pbrt_get_float(p, kind == MC_DELTA_DISTANT ? "illuminance" : "power", -1, false,
+                            &power, &pq)) ||
         (s = pbrt_get_point3(p, "from", mc_vec3_make(0, 0, 0), &from)) ||
-        (s = pbrt_check_unused(p, "LightSource \"point\"", NULL)))
+        (kind != MC_DELTA_POINT && (s = pbrt_get_point3(p, "to", to, &to))) ||
+        (kind == MC_DELTA_SPOT &&
+         ((s = pbrt_get_float_range(p, "coneangle", 30, 0, 180, OPEN_LO,
+                                    "in (0, 180] degrees", &cone)) ||
+          (s = pbrt_get_float_range(p, "conedeltaangle", 5, 0, cone, CLOSED,
+                                    "in [0, coneangle] degrees", &delta)))) ||
+        (s = pbrt_check_unused(p, what, NULL)))
         return s;
-    /* pbrt-v4: "power" > 0 sets the radiant intensity to power / (4 pi) of the
-     * rgb color (whose illuminant is normalized to 1) */
+    mc_point_light l = {.kind = kind};
+    if (kind == MC_DELTA_SPOT) {
+        l.cos_end = cos(cone * M_PI / 180);
+        l.cos_start = cos((cone - delta) * M_PI / 180);
+    }
+    /* pbrt-v4: "power" > 0 sets the radiant power: a point light's intensity
+     * is power / (4 pi), a spot's power / k_e with k_e = 2 pi ((1 - cos_start)
+     * + (cos_start - cos_end) / 2); "illuminance" > 0 is a distant light's
+     * irradiance on a surface facing it. */
     if (power > 0)
-        scale *= power / (4 * M_PI);
+        scale *= kind == MC_DELTA_POINT ? power / (4 * M_PI)
+                 : kind == MC_DELTA_SPOT
+                     ? power / (2 * M_PI * ((1 - l.cos_start) + (l.cos_start - l.cos_end) / 2))
+                     : power;
     if (!mc_transform_equal(&p->gs.ctm[0], &p->gs.ctm[1]))
         pbrt_warn_pos(p, d->line, d->col,
-                      "a moving point light is not supported; its start-time transform is used");
+                      "a moving light is not supported; its start-time transform is used");
+    if (kind == MC_DELTA_SPOT)
+        s = light_direction(p, d, mc_vec3_sub(to, from), what, &l.dir);
+    else if (kind == MC_DELTA_DISTANT)
+        s = light_direction(p, d, mc_vec3_sub(from, to), what, &l.dir);
+    if (s)
+        return s;
+    l.position = mc_transform_point(&p->gs.ctm[0], from);
+    if (!isfinite(l.position.x) || !isfinite(l.position.y) || !isfinite(l.position.z))
+        return pbrt_fail_pos(p, d->line, d->col, "the light's position overflows");
+    for (int c = 0; c < 3; c++) {
+        l.I[c] = I[c] * scale;
+        if (!isfinite(l.I[c]))
+            return pbrt_fail_pos(p, d->line, d->col, "the light's %s overflows",
+                                 kind == MC_DELTA_DISTANT ? "radiance" : "intensity");
+    }
     mc_scene *sc = p->scene;
     if (!pbrt_grow((void **)&sc->point_lights, &p->cap_point_lights, sc->n_point_lights + 1,
                    sizeof *sc->point_lights))
         return pbrt_out_of_memory(p);
-    mc_point_light *l = &sc->point_lights[sc->n_point_lights];
-    l->position = mc_transform_point(&p->gs.ctm[0], from);
-    if (!isfinite(l->position.x) || !isfinite(l->position.y) || !isfinite(l->position.z))
-        return pbrt_fail_pos(p, d->line, d->col, "the point light's position overflows");
-    for (int c = 0; c < 3; c++) {
-        l->I[c] = I[c] * scale;
-        if (!isfinite(l->I[c]))
-            return pbrt_fail_pos(p, d->line, d->col, "the point light's intensity overflows");
-    }
-    sc->n_point_lights++;
+    sc->point_lights[sc->n_point_lights++] = l;
     return MC_OK;
 }
 

@@ -14,8 +14,10 @@
  * pixel filter, lens position) and finds the first hit x, w is the filter
  * weight, and the inner integral is direct lighting from the area lights over
  * the hemisphere of the geometric normal on the camera's side, in solid angle
- * (measure 2 pi). Point lights are delta lights: no technique can sample them
- * in solid angle, so the outer term adds each one exactly, with its shadow ray.
+ * (measure 2 pi). Point, spot and distant lights are delta lights: no technique
+ * can sample them in solid angle, so the outer term adds each one exactly,
+ * with its shadow ray (sum_point above: f I(-wi) cos / r^2 V, or f L cos V for
+ * a distant light).
  *
  * Inner techniques (all densities in solid angle, so MIS combines any of them):
  *   0 uniform            uniform over the hemisphere, 2 numbers
@@ -81,7 +83,7 @@ enum {
     MC_EFFECT_DEPTH_OF_FIELD = 1 << 1, /* a thin lens of non-zero radius */
     MC_EFFECT_MOTION_BLUR = 1 << 2,   /* a moving camera or shape over an open shutter */
     MC_EFFECT_AREA_LIGHTS = 1 << 3,
-    MC_EFFECT_DELTA_LIGHTS = 1 << 4,  /* point lights */
+    MC_EFFECT_DELTA_LIGHTS = 1 << 4,  /* point, spot and distant lights */
     MC_EFFECT_GLOSSY = 1 << 5,        /* a Phong material with a specular lobe */
     MC_EFFECT_OCCLUDERS = 1 << 6,     /* something may block a shadow ray */
     MC_N_EFFECTS = 7,
@@ -110,6 +112,7 @@ typedef struct mc_pixel_scene {
      * light i. NULL when no pair is free. */
     bool *free_pair;
     size_t n_sources;
+    double far;              /* a shadow ray toward a distant light ends this far away */
     /* camera: raster (px, py) -> camera direction (sx tan, sy tan, 1) */
     double screen[4];        /* x min, x max, y min, y max of the screen window */
     double tan_half_fov;

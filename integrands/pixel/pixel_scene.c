@@ -8,7 +8,8 @@
  *   - R is static and planar (a mesh whose vertices lie on one plane, or a
  *     disk): a ray from a point of a plane to a point off it meets the plane
  *     only at its start;
- *   - the light is a point strictly off R's plane, or a static emitting shape
+ *   - the light is a point or spot strictly off R's plane, a distant light
+ *     not parallel to it, or a static emitting shape
  *     that is planar or a sphere and lies strictly on one side of R's plane: a
  *     planar emitter meets its own shadow rays only at their ends, and a
  *     sphere's hidden half is excluded analytically (pixel.c, V = 0 without a
@@ -140,7 +141,9 @@ static bool *free_pairs(const mc_scene *s, size_t n_sources, bool *any_blocked)
                          side_of_plane(es, q, m) != 0;
             } else {
                 const mc_point_light *pl = &s->point_lights[src - n];
-                double h = planar ? mc_vec3_dot(m, mc_vec3_sub(pl->position, q)) : 0.0;
+                double h = !planar                         ? 0.0
+                           : pl->kind == MC_DELTA_DISTANT ? mc_vec3_dot(m, pl->dir)
+                                                          : mc_vec3_dot(m, mc_vec3_sub(pl->position, q));
                 ok = planar && n == 1 && h != 0.0;
             }
             table[r * n_sources + src] = ok;
@@ -272,6 +275,28 @@ static mc_status check_scene(const mc_scene *s, mc_error *err)
     return MC_OK;
 }
 
+/* A length that takes a ray from any point of any shape past every shape:
+ * twice the radius about the origin that holds them all, plus 1. */
+static double far_length(const mc_scene *s)
+{
+    double r = 0.0;
+    for (size_t i = 0; i < s->n_shapes; i++) {
+        const mc_shape *sh = &s->shapes[i];
+        if (sh->kind != MC_SHAPE_MESH) {
+            r = fmax(r, mc_vec3_length(sh->center0) + sh->radius);
+            if (sh->moving)
+                r = fmax(r, mc_vec3_length(sh->center1) + sh->radius);
+            continue;
+        }
+        for (int pose = 0; pose < 2; pose++) {
+            const double *v = pose ? sh->p1 : sh->p0;
+            for (size_t k = 0; v && k < sh->n_vertices; k++)
+                r = fmax(r, mc_vec3_length(mc_vec3_make(v[3 * k], v[3 * k + 1], v[3 * k + 2])));
+        }
+    }
+    return 2.0 * r + 1.0;
+}
+
 static mc_status prepare(mc_pixel_scene *ps, mc_error *err)
 {
     mc_status s = check_scene(&ps->scene, err);
@@ -285,6 +310,7 @@ static mc_status prepare(mc_pixel_scene *ps, mc_error *err)
                                 "emitters must be static", ps->scene.name, i);
     ps->effects = scene_effects(&ps->scene, &ps->lights);
     ps->n_sources = ps->scene.n_shapes + ps->scene.n_point_lights;
+    ps->far = far_length(&ps->scene);
     bool blocked;
     ps->free_pair = free_pairs(&ps->scene, ps->n_sources, &blocked);
     if (blocked)

@@ -57,7 +57,8 @@ bool mc_pixel_first_hit(const mc_pixel_scene *ps, mc_vec3 org, mc_vec3 dir, doub
                         double time, mc_pixel_ctx *ctx, mc_counters *counters);
 
 /* The outer term in RGB, before the filter weight: Le of the hit surface
- * toward the camera plus each point light's f Ip cos / r^2 V (a shadow ray
+ * toward the camera plus each delta light's f Ip cos / r^2 V (f L cos V from a
+ * distant light) (a shadow ray
  * only where the occluder rule asks for one, pixel_scene.c). */
 void mc_pixel_term_rgb(const mc_pixel_scene *ps, const mc_pixel_ctx *ctx, double rgb[3],
                        mc_counters *counters);

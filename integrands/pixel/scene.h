@@ -99,9 +99,24 @@ typedef struct mc_area_light {
     int shape;           /* index into scene->shapes */
 } mc_area_light;
 
+/* The delta lights (pbrt-v4's "point", "spot" and "distant"; Pharr, Jakob and
+ * Humphreys, "Physically Based Rendering", 4th ed., 2023, sec. 12.1, 12.4). */
+typedef enum mc_delta_kind { MC_DELTA_POINT, MC_DELTA_SPOT, MC_DELTA_DISTANT } mc_delta_kind;
+
 typedef struct mc_point_light {
-    mc_vec3 position;
-    double I[3];         /* rgb intensity, "I" times "scale" (and "power" / 4 pi) */
+    mc_delta_kind kind;
+    mc_vec3 position;    /* point, spot */
+    /* point, spot: rgb intensity, "I" times "scale" (and "power" / 4 pi for a
+     * point, "power" / (2 pi ((1 - cos_start) + (cos_start - cos_end) / 2))
+     * for a spot); distant: rgb radiance "L" times "scale" (and
+     * "illuminance"), i.e. the irradiance on a surface facing it */
+    double I[3];
+    mc_vec3 dir;         /* spot: unit axis from "from" to "to"; distant: unit
+                          * direction toward the light, from "to" to "from" */
+    /* spot: the intensity toward w is I smoothstep(cos_end, cos_start,
+     * dir . w), cos_start = cos(coneangle - conedeltaangle), cos_end =
+     * cos(coneangle) */
+    double cos_start, cos_end;
 } mc_point_light;
 
 typedef enum mc_filter_kind { MC_FILTER_BOX, MC_FILTER_GAUSSIAN, MC_FILTER_MITCHELL } mc_filter_kind;
@@ -136,7 +151,7 @@ typedef struct mc_scene {
     size_t n_shapes;
     mc_area_light *area_lights;
     size_t n_area_lights;
-    mc_point_light *point_lights;
+    mc_point_light *point_lights; /* every delta light: point, spot, distant */
     size_t n_point_lights;
     double time_start, time_end; /* TransformTimes (default 0, 1) */
     char **files;        /* every file read (top level first); mc_shape.file points here */
