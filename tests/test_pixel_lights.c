@@ -18,11 +18,18 @@
  * 3. A quad between the plane and the distant light blocks it at the film
  *    point of the pixel centre (the box filter kept): term 0, one shadow ray
  *    (which must reach past the quad: the far end of the segment).
- * 4. In the unblocked cases every estimator agrees with the value: a two-sided t-test
- *    of 64 replicate estimates, alpha = 1e-3 with a Sidak correction over
- *    all (scene, estimator) tests; the inner integral is 0 (no area light),
- *    so the estimates are exact and the test falls back to |mean - value|
- *    < 1e-12. It can fail: a value 5% off is rejected for every scene. */
+ * 4. A constant infinite light L (pbrt-v4's UniformInfiniteLight) over the
+ *    plane gives rho L, and with the distant light above rho (L + L_d cos
+ *    theta / pi); the integrand's analytic reference says so.
+ * 5. In the unblocked cases every estimator agrees with the value: a
+ *    two-sided t-test of 64 replicate estimates, alpha = 1e-3 with a Sidak
+ *    correction over all (scene, estimator) tests. With delta lights alone the
+ *    inner integral is 0, the estimates are exact and the test falls back to
+ *    |mean - value| < 1e-12 (so does a zero-variance estimator: cosine and
+ *    brdf under the infinite light). Under the infinite light n = 256, and
+ *    importance by the environment technique (uniform over the sphere) and
+ *    MIS over it and the BRDF apply. It can fail: a value 5% off is rejected
+ *    for every scene. */
 #include <math.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -53,6 +60,7 @@ typedef struct lit_case {
     const char *name, *text;
     double e[3]; /* the irradiance factor at the origin: the pixel is Y of kd/pi e */
     bool blocked;
+    bool inner; /* an infinite light: the inner integral is not 0 */
 } lit_case;
 
 static double value_of(const lit_case *lc)
@@ -108,24 +116,35 @@ int main(void)
     lit_case cases[] = {
         {"distant", HEAD "LightSource \"distant\" \"rgb L\" [ 2 1 0.5 ] \"point3 from\" [ 1 0 1 ]\n"
               "    \"point3 to\" [ 0 0 0 ]\n" PLANE,
-         {2 / s2, 1 / s2, 0.5 / s2}, false},
+         {2 / s2, 1 / s2, 0.5 / s2}, false, false},
         {"distant-blocked",
          HEAD "LightSource \"distant\" \"rgb L\" [ 2 1 0.5 ] \"point3 from\" [ 1 0 1 ]\n"
               "    \"point3 to\" [ 0 0 0 ]\n" PLANE
               "Shape \"trianglemesh\" \"point3 P\" [ 0.4 -0.1 0.5  0.6 -0.1 0.5  0.6 0.1 0.5  0.4 0.1 0.5 ]\n"
               "    \"integer indices\" [ 0 1 2  0 2 3 ]\n",
-         {0, 0, 0}, true},
+         {0, 0, 0}, true, false},
         {"spot-axis", HEAD "LightSource \"spot\" \"rgb I\" [ 2 1 0.5 ] \"point3 from\" [ 0 0 1.5 ]\n"
                       "    \"point3 to\" [ 0 0 0 ]\n" PLANE,
-         {2 / 2.25, 1 / 2.25, 0.5 / 2.25}, false},
+         {2 / 2.25, 1 / 2.25, 0.5 / 2.25}, false, false},
         {"spot-falloff", HEAD "LightSource \"spot\" \"rgb I\" [ 4 4 4 ] \"point3 from\" [ 0.5 0 1 ]\n"
                          "    \"point3 to\" [ 0.5 0 0 ] \"float coneangle\" [ 30 ]\n"
                          "    \"float conedeltaangle\" [ 10 ]\n" PLANE,
-         {off, off, off}, false},
+         {off, off, off}, false, false},
+        {"infinite", HEAD "LightSource \"infinite\" \"rgb L\" [ 1 2 0.5 ]\n" PLANE,
+         {pi, 2 * pi, pi / 2}, false, true},
+        {"sun-sky", HEAD "LightSource \"infinite\" \"rgb L\" [ 1 2 0.5 ]\n"
+                    "LightSource \"distant\" \"rgb L\" [ 2 1 0.5 ] \"point3 from\" [ 1 0 1 ]\n"
+                    "    \"point3 to\" [ 0 0 0 ]\n" PLANE,
+         {pi + 2 / s2, 2 * pi + 1 / s2, pi / 2 + 0.5 / s2}, false, true},
     };
-    const char *specs[] = {"uniform", "importance", "stratified", "roulette", "mis", NULL};
-    enum { N_CASES = sizeof cases / sizeof *cases, N_EST = 5, M = 64 };
-    double level = mc_sidak(1e-3, N_CASES * N_EST);
+    const char *delta_specs[] = {"uniform", "importance", "stratified", "roulette", "mis", NULL};
+    const char *inner_specs[] = {"uniform", "importance", "importance:technique=uniform",
+                                 "importance:technique=cosine", "importance:technique=brdf",
+                                 "importance:technique=environment", "stratified",
+                                 "stratified:technique=environment", "roulette", "mis",
+                                 "mis:heuristic=power", NULL};
+    enum { N_CASES = sizeof cases / sizeof *cases, N_TESTS = 4 * 5 + 2 * 11, M = 64 };
+    double level = mc_sidak(1e-3, N_TESTS);
     check(fall > 0 && fall < 1, "the off-axis point is inside the falloff (%.3f)", fall);
     mc_error err;
     for (int i = 0; i < N_CASES; i++) {
@@ -152,18 +171,28 @@ int main(void)
         double centre[2] = {0.5, 0.5};
         mc_outer_result r = probe_outer(ig, centre, ctx, &c);
         double term = probe_term(ig, r), expect = value_of(lc);
-        check(ig->d_outer == (lc->blocked ? 2 : 0) && r.inner_zero &&
-                  fabs(term - expect) <= 1e-12 * fmax(expect, 1e-300) &&
+        double direct = lc->inner ? value_of(&(lit_case){.e = {lc->e[0] - pi, lc->e[1] - 2 * pi,
+                                                                lc->e[2] - pi / 2}})
+                                  : expect;
+        check(ig->d_outer == (lc->blocked ? 2 : 0) && r.inner_zero == !lc->inner &&
+                  fabs(term - direct) <= 1e-12 * fmax(expect, 1e-300) &&
                   c.rays_shadow == (lc->blocked ? 1u : 0u),
               "%s: the pixel centre %.15f == %.15f, %llu shadow rays", lc->name, term, expect,
               (unsigned long long)c.rays_shadow);
+        if (lc->inner)
+            check(ig->has_reference && fabs(ig->reference - expect) <= 1e-12 * expect,
+                  "%s: the analytic reference %.15f == %.15f", lc->name, ig->reference, expect);
+        const char **specs = lc->inner ? inner_specs : delta_specs;
         for (int e = 0; specs[e] && !lc->blocked; e++) {
             mc_estimator *est;
             mc_plan *plan = NULL;
             char why[256] = "";
             double y[M];
-            mc_cell_options opt = {.n = 16, .replicates = M, .seed = 11, .threads = 1};
-            mc_estimator_create(specs[e], &est, &err);
+            mc_cell_options opt = {.n = lc->inner ? 256 : 16, .replicates = M, .seed = 11, .threads = 1};
+            if (mc_estimator_create(specs[e], &est, &err)) {
+                check(false, "%s: %s", specs[e], err.msg);
+                continue;
+            }
             if (mc_estimator_bind(est, ig, &plan, why, sizeof why) || !plan) {
                 check(false, "%s: %s does not apply: %s", lc->name, specs[e], why);
                 mc_estimator_free(est);
@@ -173,7 +202,11 @@ int main(void)
             mc_accum acc = {0};
             for (int j = 0; j < M; j++)
                 mc_accum_add(&acc, y[j]);
+            /* A zero-variance estimator (cosine or brdf on the Lambert plane)
+             * differs by rounding only: compared within 1e-12. */
             double se = sqrt(mc_accum_variance(&acc) / M);
+            if (se <= 1e-12 * expect)
+                se = 0.0;
             double p = se > 0 ? mc_student_t_two_sided((acc.mean - expect) / se, M - 1)
                               : fabs(acc.mean - expect) <= 1e-12;
             check(p > level, "%s %-12s mean %.12f vs %.12f: p %.3g", lc->name, specs[e], acc.mean,

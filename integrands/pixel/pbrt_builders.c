@@ -883,9 +883,41 @@ static mc_status light_direction(parser *p, const token *d, mc_vec3 v, const cha
     return MC_OK;
 }
 
+/* LightSource "infinite" with a constant L (pbrt-v4 UniformInfiniteLight:
+ * "illuminance" E > 0 scales L to E / pi, the irradiance of a uniform
+ * hemisphere of radiance 1 being pi). */
+static mc_status infinite_light(parser *p, const token *d)
+{
+    static const double one[3] = {1, 1, 1};
+    static const param_rule rules[] = {
+        {"filename", false, "only a constant \"L\" is supported"},
+        {"portal", false, "portals are not supported"},
+        {NULL, false, NULL},
+    };
+    double L[3], scale, E;
+    const param *eq;
+    mc_status s;
+    if ((s = pbrt_get_rgb(p, "L", one, SPEC_ILLUMINANT, false, L, NULL)) ||
+        (s = pbrt_get_float_range(p, "scale", 1, 0, HUGE_VAL, CLOSED, "at least 0", &scale)) ||
+        (s = pbrt_get_float(p, "illuminance", -1, false, &E, &eq)) ||
+        (s = pbrt_check_unused(p, "LightSource \"infinite\"", rules)))
+        return s;
+    if (E > 0)
+        scale *= E / M_PI;
+    mc_scene *sc = p->scene;
+    for (int c = 0; c < 3; c++) {
+        sc->environment_L[c] += L[c] * scale;
+        if (!isfinite(sc->environment_L[c]))
+            return pbrt_fail_pos(p, d->line, d->col, "the infinite light's radiance overflows");
+    }
+    sc->has_environment = true;
+    return MC_OK;
+}
+
 /* LightSource "point", "spot" and "distant": delta lights with pbrt-v4's
  * parameters and normalisations (pbrt-v4 PointLight::Create, SpotLight::Create,
- * DistantLight::Create; the rgb colors' illuminant is normalized to 1). */
+ * DistantLight::Create; the rgb colors' illuminant is normalized to 1); and
+ * "infinite" (above). */
 static mc_status d_light_source(parser *p, const token *d)
 {
     token type;
@@ -894,6 +926,8 @@ static mc_status d_light_source(parser *p, const token *d)
         return s;
     char show[64];
     mc_delta_kind kind;
+    if (!strcmp(type.text, "infinite"))
+        return infinite_light(p, d);
     if (!strcmp(type.text, "point"))
         kind = MC_DELTA_POINT;
     else if (!strcmp(type.text, "spot"))
@@ -901,12 +935,12 @@ static mc_status d_light_source(parser *p, const token *d)
     else if (!strcmp(type.text, "distant"))
         kind = MC_DELTA_DISTANT;
     else {
-        static const char *const known[] = {"goniometric", "projection", "infinite", NULL};
+        static const char *const known[] = {"goniometric", "projection", NULL};
         for (int i = 0; known[i]; i++)
             if (!strcmp(type.text, known[i]))
                 return pbrt_fail_pos(p, type.line, type.col,
-                                     "LightSource \"%s\" is not supported (point, spot, distant "
-                                     "and AreaLightSource \"diffuse\" are)",
+                                     "LightSource \"%s\" is not supported (point, spot, distant, "
+                                     "infinite and AreaLightSource \"diffuse\" are)",
                                      type.text);
         return pbrt_fail_pos(p, type.line, type.col, "unknown light \"%s\"",
                              pbrt_tok_show(&type, show));

@@ -26,6 +26,9 @@ static const double inv_pi = 0.31830988618379067154;
 static const double inv_two_pi = 0.15915494309189533577;
 
 enum { X_DIR = 0, X_POINT = 3, X_EMITTER = 6, X_COS_LIGHT = 7 };
+/* The emitter index of a direction that escapes to the environment (its
+ * point: far along the direction). */
+enum { ENVIRONMENT = -2 };
 
 _Static_assert(sizeof(mc_pixel_ctx) <= MC_MAX_CTX, "the outer context must fit MC_MAX_CTX");
 _Static_assert((int)MC_PIXEL_DIM_X <= (int)MC_MAX_DIM_X, "x must fit MC_MAX_DIM_X");
@@ -93,18 +96,24 @@ static mc_vec3 x_point(const double *x)
 }
 
 /* A directional sample: which emitter does dir reach first, ignoring whatever
- * else may block it (the emitters-only scene)? */
+ * else may block it (the emitters-only scene)? The environment when none and
+ * the scene has one. */
 static void trace_direction(const pixel_data *d, const mc_pixel_ctx *c, mc_vec3 dir, double *x,
                             mc_counters *counters)
 {
-    if (!(mc_vec3_dot(dir, c->ng) > 0) || d->ps->lights.n == 0) {
+    const mc_pixel_scene *ps = d->ps;
+    mc_rt_hit hit;
+    if (!(mc_vec3_dot(dir, c->ng) > 0)) {
         mark_none(x, dir);
         return;
     }
-    mc_rt_hit hit;
-    counters->rays_brdf++;
-    if (!mc_rt_intersect_at(&d->ps->rt, true, c->origin, dir, INFINITY, c->time, &hit)) {
-        mark_none(x, dir);
+    if (ps->lights.n == 0 ||
+        (counters->rays_brdf++,
+         !mc_rt_intersect_at(&ps->rt, true, c->origin, dir, INFINITY, c->time, &hit))) {
+        if (ps->scene.has_environment)
+            set_point(x, dir, mc_vec3_add(c->p, mc_vec3_scale(dir, ps->far)), ENVIRONMENT, 1.0);
+        else
+            mark_none(x, dir);
         return;
     }
     int e = mc_lights_emitter_of(&d->ps->lights, hit.shape, hit.prim);
@@ -123,7 +132,9 @@ static mc_outer_result camera_stage(const mc_integrand *ig, int px, int py, cons
     mc_pixel_camera_ray(ps, d->effects, px, py, u, &org, &dir, &weight, &time);
     mc_outer_result r = {.term = {0.0}, .inner_zero = true};
     if (!mc_pixel_first_hit(ps, org, dir, weight, time, c, counters)) {
-        c->material = -1;
+        c->material = -1; /* the environment seen directly, if any */
+        for (int k = 0; k < 3; k++)
+            r.term[k] = weight * ps->scene.environment_L[k];
         return r;
     }
     double rgb[3];
@@ -135,7 +146,8 @@ static mc_outer_result camera_stage(const mc_integrand *ig, int px, int py, cons
     for (int k = 0; k < 3; k++)
         reflect += m->kd[k] + (m->kind == MC_MATERIAL_PHONG ? m->ks[k] : 0.0);
     /* Nothing to reflect in any channel, or nothing to light the point. */
-    r.inner_zero = ps->lights.n == 0 || !(reflect > 0) || weight == 0;
+    r.inner_zero = (ps->lights.n == 0 && !ps->scene.has_environment) || !(reflect > 0) ||
+                   weight == 0;
     return r;
 }
 
@@ -164,12 +176,19 @@ static bool contribution(const pixel_data *d, const mc_pixel_ctx *c, const doubl
 {
     rgb[0] = rgb[1] = rgb[2] = 0.0;
     int ei = (int)x[X_EMITTER];
-    if (ei < 0)
+    if (ei == -1)
         return false;
     mc_vec3 wi = x_dir(x);
     double cos_s = mc_vec3_dot(c->ns, wi);
     if (!(mc_vec3_dot(c->ng, wi) > 0) || !(cos_s > 0))
         return false;
+    double f[3];
+    if (ei == ENVIRONMENT) {
+        mc_brdf_eval(&d->ps->scene.materials[c->material], c->ns, c->wo, wi, f);
+        for (int k = 0; k < 3; k++)
+            rgb[k] = c->weight * (f[k] * d->ps->scene.environment_L[k]) * cos_s;
+        return rgb[0] != 0.0 || rgb[1] != 0.0 || rgb[2] != 0.0;
+    }
     const mc_emitter *e = &d->ps->lights.emitters[ei];
     mc_vec3 y = x_point(x);
     if (e->kind == MC_SHAPE_SPHERE) {
@@ -183,7 +202,6 @@ static bool contribution(const pixel_data *d, const mc_pixel_ctx *c, const doubl
     mc_vec3 wl = mc_vec3_neg(wi);
     if (!e->twosided && mc_vec3_dot(mc_emitter_normal(e, y), wl) <= 0)
         return false;
-    double f[3];
     mc_brdf_eval(&d->ps->scene.materials[c->material], c->ns, c->wo, wi, f);
     bool nonzero = false;
     for (int k = 0; k < 3; k++) {
@@ -197,12 +215,16 @@ static bool contribution(const pixel_data *d, const mc_pixel_ctx *c, const doubl
 static void shadow_segment(const pixel_data *d, const mc_pixel_ctx *c, const double *x,
                            float org[3], float target[3])
 {
-    const mc_emitter *e = &d->ps->lights.emitters[(int)x[X_EMITTER]];
     mc_vec3 y = x_point(x);
+    memcpy(org, c->origin, 3 * sizeof(float));
+    if ((int)x[X_EMITTER] == ENVIRONMENT) {
+        target[0] = (float)y.x, target[1] = (float)y.y, target[2] = (float)y.z;
+        return;
+    }
+    const mc_emitter *e = &d->ps->lights.emitters[(int)x[X_EMITTER]];
     mc_vec3 nl = mc_emitter_normal(e, y);
     if (mc_vec3_dot(nl, mc_vec3_sub(c->p, y)) < 0)
         nl = mc_vec3_neg(nl);
-    memcpy(org, c->origin, 3 * sizeof(float));
     mc_rt_offset(y, nl, target);
 }
 
@@ -210,9 +232,10 @@ static void shadow_segment(const pixel_data *d, const mc_pixel_ctx *c, const dou
 static bool shadow_needed(const pixel_data *d, const mc_pixel_ctx *c, const double *x)
 {
     const mc_pixel_scene *ps = d->ps;
-    return (ps->effects & MC_EFFECT_OCCLUDERS) &&
-           mc_pixel_shadow_needed(ps, c->shape,
-                                  (size_t)ps->lights.emitters[(int)x[X_EMITTER]].shape);
+    int ei = (int)x[X_EMITTER];
+    size_t source = ei == ENVIRONMENT ? ps->scene.n_shapes + ps->scene.n_point_lights
+                                      : (size_t)ps->lights.emitters[ei].shape;
+    return (ps->effects & MC_EFFECT_OCCLUDERS) && mc_pixel_shadow_needed(ps, c->shape, source);
 }
 
 static double visibility(const pixel_data *d, const mc_pixel_ctx *c, const double *x,
@@ -265,7 +288,7 @@ static double pixel_eval_visibility(const mc_integrand *ig, const void *ctx, con
 {
     const pixel_data *d = data_of(ig);
     const mc_pixel_ctx *c = context(ig, ctx);
-    if (!c || (int)x[X_EMITTER] < 0)
+    if (!c || (int)x[X_EMITTER] == -1)
         return 0.0;
     return visibility(d, c, x, counters);
 }
@@ -452,6 +475,36 @@ static void light_sa_pdf(const mc_integrand *ig, const void *ctx, const double *
         pdf[i] = light_density(d, c, x + i * MC_PIXEL_DIM_X, true);
 }
 
+/* The environment technique for a constant infinite light: uniform over the
+ * sphere, density 1 / (4 pi), as pbrt-v4's UniformInfiniteLight samples it
+ * (for a constant radiance the sphere is its own importance); directions
+ * below the geometric hemisphere are outside the domain (not made). */
+static void environment_sample(const mc_integrand *ig, const void *ctx, const double *u,
+                               size_t count, double *x, double *pdf, mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++) {
+        double *xi = x + i * MC_PIXEL_DIM_X;
+        mc_vec3 wi = mc_sample_sphere((mc_vec2){u[2 * i], u[2 * i + 1]});
+        if (!c || !(mc_vec3_dot(wi, c->ng) > 0)) {
+            mark_none(xi, wi);
+            pdf[i] = c ? 0.0 : inv_two_pi / 2;
+            continue;
+        }
+        pdf[i] = inv_two_pi / 2;
+        trace_direction(d, c, wi, xi, counters);
+    }
+}
+
+static void environment_pdf(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
+                            double *pdf, mc_counters *counters)
+{
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < count; i++)
+        pdf[i] = c && mc_vec3_dot(x_dir(x + i * MC_PIXEL_DIM_X), c->ng) > 0 ? inv_two_pi / 2 : 0.0;
+}
+
 /* Without area lights the inner integral is 0: each technique consumes no
  * numbers and makes a point with no emitter (f = 0) at the uniform density. */
 static void null_sample(const mc_integrand *ig, const void *ctx, const double *u, size_t count,
@@ -595,17 +648,26 @@ static mc_status pixel_create(const mc_spec *spec, mc_integrand *ig, mc_error *e
     ig->dim_x = MC_PIXEL_DIM_X;
     ig->eval = pixel_eval;
     int n = 0;
-    if (ps->lights.n > 0) {
+    bool env = ps->scene.has_environment;
+    if (ps->lights.n > 0 || env) {
         ig->techniques[n++] = technique("uniform", 2, uniform_sample, uniform_pdf);
         ig->techniques[n++] = technique("cosine", 2, cosine_sample, cosine_pdf);
         ig->techniques[n++] = technique("brdf", 2, brdf_sample, brdf_pdf);
-        ig->techniques[n++] = technique("light", 3, light_sample, light_pdf);
-        if (ps->lights.has_sphere)
-            ig->techniques[n++] = technique("light-solid-angle", 3, light_sa_sample, light_sa_pdf);
-        ig->preferred_technique = 3;
-        ig->n_mis_default = 2;
-        ig->mis_default[0] = 3;
-        ig->mis_default[1] = 2;
+        /* MIS default: light, brdf, then environment (mc_pixel_layout). */
+        ig->n_mis_default = 0;
+        if (ps->lights.n > 0) {
+            ig->techniques[n++] = technique("light", 3, light_sample, light_pdf);
+            if (ps->lights.has_sphere)
+                ig->techniques[n++] =
+                    technique("light-solid-angle", 3, light_sa_sample, light_sa_pdf);
+            ig->mis_default[ig->n_mis_default++] = 3;
+        }
+        ig->mis_default[ig->n_mis_default++] = 2;
+        if (env) {
+            ig->techniques[n++] = technique("environment", 2, environment_sample, environment_pdf);
+            ig->mis_default[ig->n_mis_default++] = n - 1;
+        }
+        ig->preferred_technique = ig->mis_default[0] == 2 ? n - 1 : 3;
     } else {
         /* No area light: the inner integral is 0 (point lights are in the
          * term); the techniques keep their names but sample nothing. */

@@ -86,7 +86,8 @@ enum {
     MC_EFFECT_DELTA_LIGHTS = 1 << 4,  /* point, spot and distant lights */
     MC_EFFECT_GLOSSY = 1 << 5,        /* a Phong material with a specular lobe */
     MC_EFFECT_OCCLUDERS = 1 << 6,     /* something may block a shadow ray */
-    MC_N_EFFECTS = 7,
+    MC_EFFECT_ENVIRONMENT = 1 << 7,   /* an infinite light */
+    MC_N_EFFECTS = 8,
 };
 /* The name of effect bit i ("antialiasing", ...). */
 const char *mc_effect_name(int i);
@@ -109,7 +110,8 @@ typedef struct mc_pixel_scene {
     /* The occluder rule per (receiver shape, light): free[shape * n_sources +
      * source] is true when no shadow ray between them can be blocked; sources
      * are the shapes' indices for area lights, then n_shapes + i for point
-     * light i. NULL when no pair is free. */
+     * light i, then n_shapes + n_point_lights for the environment. NULL when
+     * no pair is free. */
     bool *free_pair;
     size_t n_sources;
     double far;              /* a shadow ray toward a distant light ends this far away */

@@ -34,7 +34,7 @@
 
 static const char *const effect_names[MC_N_EFFECTS] = {
     "antialiasing", "depth-of-field", "motion-blur", "area-lights",
-    "delta-lights", "glossy", "occluders",
+    "delta-lights", "glossy", "occluders", "environment",
 };
 
 const char *mc_effect_name(int i) { return i >= 0 && i < MC_N_EFFECTS ? effect_names[i] : "?"; }
@@ -112,7 +112,7 @@ static int side_of_plane(const mc_shape *s, mc_vec3 q, mc_vec3 m)
 static bool *free_pairs(const mc_scene *s, size_t n_sources, bool *any_blocked)
 {
     size_t n = s->n_shapes;
-    bool lights = s->n_point_lights > 0;
+    bool lights = s->n_point_lights > 0 || s->has_environment;
     for (size_t i = 0; i < n; i++)
         lights |= s->shapes[i].area_light >= 0;
     *any_blocked = lights && n > 0; /* no light or no shape: no shadow ray at all */
@@ -139,6 +139,8 @@ static bool *free_pairs(const mc_scene *s, size_t n_sources, bool *any_blocked)
                 else
                     ok = planar && !es->moving && (e_planar || es->kind == MC_SHAPE_SPHERE) &&
                          side_of_plane(es, q, m) != 0;
+            } else if (src - n == s->n_point_lights) {
+                ok = planar && n == 1; /* the environment: a lone plane cannot block it */
             } else {
                 const mc_point_light *pl = &s->point_lights[src - n];
                 double h = !planar                         ? 0.0
@@ -175,6 +177,8 @@ static unsigned scene_effects(const mc_scene *s, const mc_lights *lights)
         e |= MC_EFFECT_AREA_LIGHTS;
     if (s->n_point_lights > 0)
         e |= MC_EFFECT_DELTA_LIGHTS;
+    if (s->has_environment)
+        e |= MC_EFFECT_ENVIRONMENT;
     for (size_t i = 0; i < s->n_shapes; i++) {
         const mc_material *m = &s->materials[s->shapes[i].material];
         if (m->kind == MC_MATERIAL_PHONG && (m->ks[0] > 0 || m->ks[1] > 0 || m->ks[2] > 0))
@@ -309,7 +313,7 @@ static mc_status prepare(mc_pixel_scene *ps, mc_error *err)
             return mc_error_set(err, MC_EUSAGE, "%s: shape %zu is an area light that moves; "
                                 "emitters must be static", ps->scene.name, i);
     ps->effects = scene_effects(&ps->scene, &ps->lights);
-    ps->n_sources = ps->scene.n_shapes + ps->scene.n_point_lights;
+    ps->n_sources = ps->scene.n_shapes + ps->scene.n_point_lights + ps->scene.has_environment;
     ps->far = far_length(&ps->scene);
     bool blocked;
     ps->free_pair = free_pairs(&ps->scene, ps->n_sources, &blocked);
@@ -483,7 +487,8 @@ bool mc_pixel_analytic(const mc_pixel_scene *ps, unsigned effects, int x, int y,
     mc_pixel_ctx ctx;
     mc_counters counters = {0};
     if (!mc_pixel_first_hit(ps, org, dir, weight, time, &ctx, &counters)) {
-        rgb[0] = rgb[1] = rgb[2] = 0.0;
+        for (int c = 0; c < 3; c++)
+            rgb[c] = weight * ps->scene.environment_L[c];
         return true;
     }
     const mc_shape *hit_shape = &ps->scene.shapes[ctx.shape];
@@ -515,8 +520,10 @@ bool mc_pixel_analytic(const mc_pixel_scene *ps, unsigned effects, int x, int y,
         for (int c = 0; c < 3; c++)
             rgb[c] += m->kd[c] / 3.14159265358979323846 * e->L[c] * g;
     }
+    /* No occluder: the whole hemisphere sees the environment, whose
+     * irradiance is pi L. */
     for (int c = 0; c < 3; c++)
-        rgb[c] *= ctx.weight;
+        rgb[c] = ctx.weight * (rgb[c] + m->kd[c] * ps->scene.environment_L[c]);
     return true;
 }
 
@@ -543,11 +550,17 @@ int mc_pixel_layout(const mc_pixel_scene *ps, unsigned effects, char *buf, size_
             dims += outer[i].dims;
         }
     /* The inner blocks: one sample of each technique of the MIS default (pixel.c),
-     * light then brdf; none without area lights (the inner integral is 0). */
+     * light, brdf, then environment; none without area or infinite lights (the
+     * inner integral is 0). */
     if (ps->lights.n > 0) {
         len += (size_t)snprintf(buf + len, len < size ? size - len : 0, "%slight[3] brdf[2]",
                                 len ? " " : "");
         dims += 5;
+    }
+    if (ps->scene.has_environment) {
+        len += (size_t)snprintf(buf + len, len < size ? size - len : 0, "%s%senvironment[2]",
+                                len ? " " : "", ps->lights.n ? "" : "brdf[2] ");
+        dims += ps->lights.n ? 2 : 4;
     }
     if (!len)
         snprintf(buf, size, "none");
@@ -649,9 +662,11 @@ void mc_pixel_print_info(const mc_pixel_scene *ps, long spp, FILE *out)
                      "%zu)\n", ps->n_moving);
     else
         fprintf(out, "no\n");
-    int d = ps->lights.n ? 2 : 0;
-    fprintf(out, "techniques: uniform[%d] cosine[%d] brdf[%d]%s%s\n", d, d, d,
-            ps->lights.n ? " light[3]" : "", ps->lights.has_sphere ? " light-solid-angle[3]" : "");
+    bool env = s->has_environment;
+    int d = ps->lights.n || env ? 2 : 0;
+    fprintf(out, "techniques: uniform[%d] cosine[%d] brdf[%d]%s%s%s\n", d, d, d,
+            ps->lights.n ? " light[3]" : "", ps->lights.has_sphere ? " light-solid-angle[3]" : "",
+            env ? " environment[2]" : "");
     fprintf(out, "samples per pixel: %ld%s\n", spp > 0 ? spp : (long)s->pixel_samples,
             spp > 0 ? "" : " (the scene's)");
     size_t free_pairs = 0, pairs = 0;

@@ -153,6 +153,10 @@ typedef struct mc_scene {
     size_t n_area_lights;
     mc_point_light *point_lights; /* every delta light: point, spot, distant */
     size_t n_point_lights;
+    /* LightSource "infinite" with a constant "L" (the sum when several):
+     * radiance arriving from every direction that escapes the scene */
+    bool has_environment;
+    double environment_L[3]; /* rgb: "L" times "scale" (and "illuminance" / pi) */
     double time_start, time_end; /* TransformTimes (default 0, 1) */
     char **files;        /* every file read (top level first); mc_shape.file points here */
     size_t n_files;
