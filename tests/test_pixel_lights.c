@@ -20,7 +20,9 @@
  *    (which must reach past the quad: the far end of the segment).
  * 4. A constant infinite light L (pbrt-v4's UniformInfiniteLight) over the
  *    plane gives rho L, and with the distant light above rho (L + L_d cos
- *    theta / pi); the integrand's analytic reference says so.
+ *    theta / pi); the integrand's analytic reference says so. Under a quad
+ *    that hides part of the sky (shadow rays toward the environment), rho L
+ *    (pi - G) / pi, G the quad's irradiance factor by Lambert's formula.
  * 5. In the unblocked cases every estimator agrees with the value: a
  *    two-sided t-test of 64 replicate estimates, alpha = 1e-3 with a Sidak
  *    correction over all (scene, estimator) tests. With delta lights alone the
@@ -136,14 +138,31 @@ int main(void)
                     "LightSource \"distant\" \"rgb L\" [ 2 1 0.5 ] \"point3 from\" [ 1 0 1 ]\n"
                     "    \"point3 to\" [ 0 0 0 ]\n" PLANE,
          {pi + 2 / s2, 2 * pi + 1 / s2, pi / 2 + 0.5 / s2}, false, true},
+        /* a camera under a quad that hides the sky over [-1, 1]^2 at height
+         * 0.5: the irradiance is L (pi - G), G the quad's Lambert factor */
+        {"infinite-occluded",
+         "LookAt 0 0 0.4  0 0 0  0 1 0\n"
+         "Camera \"perspective\" \"float fov\" [ 60 ]\n"
+         "Film \"rgb\" \"integer xresolution\" [ 9 ] \"integer yresolution\" [ 9 ]\n"
+         "PixelFilter \"box\"\nWorldBegin\n"
+         "LightSource \"infinite\" \"rgb L\" [ 1 2 0.5 ]\n" PLANE
+         "Shape \"trianglemesh\" \"point3 P\" [ -1 -1 0.5  1 -1 0.5  1 1 0.5  -1 1 0.5 ]\n"
+         "    \"integer indices\" [ 0 1 2  0 2 3 ]\n",
+         {0, 0, 0}, false, true},
     };
+    {
+        const mc_vec3 quad[4] = {{-1, -1, 0.5}, {1, -1, 0.5}, {1, 1, 0.5}, {-1, 1, 0.5}};
+        double g = mc_polygon_irradiance(mc_vec3_make(0, 0, 0), mc_vec3_make(0, 0, 1), quad, 4);
+        lit_case *lc = &cases[6];
+        lc->e[0] = pi - g, lc->e[1] = 2 * (pi - g), lc->e[2] = 0.5 * (pi - g);
+    }
     const char *delta_specs[] = {"uniform", "importance", "stratified", "roulette", "mis", NULL};
     const char *inner_specs[] = {"uniform", "importance", "importance:technique=uniform",
                                  "importance:technique=cosine", "importance:technique=brdf",
                                  "importance:technique=environment", "stratified",
                                  "stratified:technique=environment", "roulette", "mis",
                                  "mis:heuristic=power", NULL};
-    enum { N_CASES = sizeof cases / sizeof *cases, N_TESTS = 4 * 5 + 2 * 11, M = 64 };
+    enum { N_CASES = sizeof cases / sizeof *cases, N_TESTS = 4 * 5 + 3 * 11, M = 64 };
     double level = mc_sidak(1e-3, N_TESTS);
     check(fall > 0 && fall < 1, "the off-axis point is inside the falloff (%.3f)", fall);
     mc_error err;
@@ -171,15 +190,17 @@ int main(void)
         double centre[2] = {0.5, 0.5};
         mc_outer_result r = probe_outer(ig, centre, ctx, &c);
         double term = probe_term(ig, r), expect = value_of(lc);
-        double direct = lc->inner ? value_of(&(lit_case){.e = {lc->e[0] - pi, lc->e[1] - 2 * pi,
-                                                                lc->e[2] - pi / 2}})
-                                  : expect;
+        bool hidden = !strcmp(lc->name, "infinite-occluded");
+        double direct = hidden      ? 0.0
+                        : lc->inner ? value_of(&(lit_case){.e = {lc->e[0] - pi, lc->e[1] - 2 * pi,
+                                                                  lc->e[2] - pi / 2}})
+                                    : expect;
         check(ig->d_outer == (lc->blocked ? 2 : 0) && r.inner_zero == !lc->inner &&
                   fabs(term - direct) <= 1e-12 * fmax(expect, 1e-300) &&
                   c.rays_shadow == (lc->blocked ? 1u : 0u),
               "%s: the pixel centre %.15f == %.15f, %llu shadow rays", lc->name, term, expect,
               (unsigned long long)c.rays_shadow);
-        if (lc->inner)
+        if (lc->inner && !hidden)
             check(ig->has_reference && fabs(ig->reference - expect) <= 1e-12 * expect,
                   "%s: the analytic reference %.15f == %.15f", lc->name, ig->reference, expect);
         const char **specs = lc->inner ? inner_specs : delta_specs;

@@ -25,9 +25,13 @@
  *   2 brdf               the material's sampling routine (brdf.h), 2 numbers
  *   3 light              an emitter by power, a point on it by area, 3 numbers
  *   4 light-solid-angle  the same, but spheres by the cone they subtend
+ *     environment        uniform over the sphere (a constant infinite light's
+ *                        own sampling; below the hemisphere: not made), 2 numbers
  * (the light techniques exist when the scene has area lights;
- * light-solid-angle when one of them is a sphere). preferred: light;
- * MIS default: [light, brdf].
+ * light-solid-angle when one of them is a sphere; environment, last, with an
+ * infinite light). preferred: light, else environment; MIS default: [light,
+ * brdf], then environment. A directional sample that meets no emitter reaches
+ * the environment when there is one (emitter index -2).
  *
  * A point x of the inner domain is 8 numbers: the direction (3), the point y
  * on the emitter the direction reaches (3), the emitter index (-1 for none) and
@@ -46,8 +50,8 @@
  * camera ray is traced once at creation and the outer stage is deterministic
  * (the pixel centre). The samples per pixel are the scene's Sampler
  * pixelsamples unless the spec's `spp` says otherwise (`mcvar render --spp`
- * passes it when it changes the rule). With no area light the inner integral is
- * 0 and every technique consumes 0 numbers.
+ * passes it when it changes the rule). With no area or infinite light the inner
+ * integral is 0 and every technique consumes 0 numbers.
  *
  * Shadow rays (the occluder rule, pixel_scene.c): a shadow ray from a
  * receiver shape toward a light (an emitting shape or a point light) is
@@ -164,7 +168,9 @@ static inline bool mc_pixel_shadow_needed(const struct mc_pixel_scene *ps, int r
 /* The sample-dimension layout under `effects` into buf: the outer blocks in
  * their fixed order, pixel[2] lens[2] time[1] (those present), then the inner
  * blocks of one sample of each MIS-default technique, light[3] brdf[2] (with
- * area lights; none without, the inner integral being 0), or "none". Returns
+ * area lights), then environment[2] (with an infinite light, after brdf[2]
+ * when there is no area light); none without either, the inner integral
+ * being 0; or "none". Returns
  * dims, the sum of the blocks. */
 int mc_pixel_layout(const mc_pixel_scene *ps, unsigned effects, char *buf, size_t size);
 
