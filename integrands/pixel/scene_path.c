@@ -9,7 +9,7 @@
 #include "integrands/pixel/scenes_dir.h"
 
 const char *const mc_builtin_scenes[] = {
-    "plane-quad", "cornell-direct", "veach-mis", "dof-spheres", "motion-quad", NULL,
+    "plane-quad", "cornell-direct", "veach-mis", "dof-spheres", "motion-quad", "sun-sky", NULL,
 };
 
 mc_status mc_scene_load(const char *name_or_path, mc_scene *scene, mc_warning_fn warn,
@@ -38,7 +38,7 @@ mc_status mc_scene_load(const char *name_or_path, mc_scene *scene, mc_warning_fn
         pbrt_scene_defaults(scene);
         return mc_error_set(err, MC_EUSAGE,
                             "unknown scene '%s': not a built-in scene (plane-quad, "
-                            "cornell-direct, veach-mis, dof-spheres, motion-quad) nor a file",
+                            "cornell-direct, veach-mis, dof-spheres, motion-quad, sun-sky) nor a file",
                             name_or_path);
     }
     return mc_scene_load_file(name_or_path, scene, warn, user, err);
