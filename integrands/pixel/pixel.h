@@ -14,8 +14,10 @@
  * pixel filter, lens position) and finds the first hit x, w is the filter
  * weight, and the inner integral is direct lighting from the area lights over
  * the hemisphere of the geometric normal on the camera's side, in solid angle
- * (measure 2 pi). Point lights are delta lights: no technique can sample them
- * in solid angle, so the outer term adds each one exactly, with its shadow ray.
+ * (measure 2 pi). Point, spot and distant lights are delta lights: no technique
+ * can sample them in solid angle, so the outer term adds each one exactly,
+ * with its shadow ray (sum_point above: f I(-wi) cos / r^2 V, or f L cos V for
+ * a distant light).
  *
  * Inner techniques (all densities in solid angle, so MIS combines any of them):
  *   0 uniform            uniform over the hemisphere, 2 numbers
@@ -23,9 +25,13 @@
  *   2 brdf               the material's sampling routine (brdf.h), 2 numbers
  *   3 light              an emitter by power, a point on it by area, 3 numbers
  *   4 light-solid-angle  the same, but spheres by the cone they subtend
+ *     environment        uniform over the sphere (a constant infinite light's
+ *                        own sampling; below the hemisphere: not made), 2 numbers
  * (the light techniques exist when the scene has area lights;
- * light-solid-angle when one of them is a sphere). preferred: light;
- * MIS default: [light, brdf].
+ * light-solid-angle when one of them is a sphere; environment, last, with an
+ * infinite light). preferred: light, else environment; MIS default: [light,
+ * brdf], then environment. A directional sample that meets no emitter reaches
+ * the environment when there is one (emitter index -2).
  *
  * A point x of the inner domain is 8 numbers: the direction (3), the point y
  * on the emitter the direction reaches (3), the emitter index (-1 for none) and
@@ -44,8 +50,8 @@
  * camera ray is traced once at creation and the outer stage is deterministic
  * (the pixel centre). The samples per pixel are the scene's Sampler
  * pixelsamples unless the spec's `spp` says otherwise (`mcvar render --spp`
- * passes it when it changes the rule). With no area light the inner integral is
- * 0 and every technique consumes 0 numbers.
+ * passes it when it changes the rule). With no area or infinite light the inner
+ * integral is 0 and every technique consumes 0 numbers.
  *
  * Shadow rays (the occluder rule, pixel_scene.c): a shadow ray from a
  * receiver shape toward a light (an emitting shape or a point light) is
@@ -81,10 +87,11 @@ enum {
     MC_EFFECT_DEPTH_OF_FIELD = 1 << 1, /* a thin lens of non-zero radius */
     MC_EFFECT_MOTION_BLUR = 1 << 2,   /* a moving camera or shape over an open shutter */
     MC_EFFECT_AREA_LIGHTS = 1 << 3,
-    MC_EFFECT_DELTA_LIGHTS = 1 << 4,  /* point lights */
+    MC_EFFECT_DELTA_LIGHTS = 1 << 4,  /* point, spot and distant lights */
     MC_EFFECT_GLOSSY = 1 << 5,        /* a Phong material with a specular lobe */
     MC_EFFECT_OCCLUDERS = 1 << 6,     /* something may block a shadow ray */
-    MC_N_EFFECTS = 7,
+    MC_EFFECT_ENVIRONMENT = 1 << 7,   /* an infinite light */
+    MC_N_EFFECTS = 8,
 };
 /* The name of effect bit i ("antialiasing", ...). */
 const char *mc_effect_name(int i);
@@ -107,9 +114,11 @@ typedef struct mc_pixel_scene {
     /* The occluder rule per (receiver shape, light): free[shape * n_sources +
      * source] is true when no shadow ray between them can be blocked; sources
      * are the shapes' indices for area lights, then n_shapes + i for point
-     * light i. NULL when no pair is free. */
+     * light i, then n_shapes + n_point_lights for the environment. NULL when
+     * no pair is free. */
     bool *free_pair;
     size_t n_sources;
+    double far;              /* a shadow ray toward a distant light ends this far away */
     /* camera: raster (px, py) -> camera direction (sx tan, sy tan, 1) */
     double screen[4];        /* x min, x max, y min, y max of the screen window */
     double tan_half_fov;
@@ -159,7 +168,9 @@ static inline bool mc_pixel_shadow_needed(const struct mc_pixel_scene *ps, int r
 /* The sample-dimension layout under `effects` into buf: the outer blocks in
  * their fixed order, pixel[2] lens[2] time[1] (those present), then the inner
  * blocks of one sample of each MIS-default technique, light[3] brdf[2] (with
- * area lights; none without, the inner integral being 0), or "none". Returns
+ * area lights), then environment[2] (with an infinite light, after brdf[2]
+ * when there is no area light); none without either, the inner integral
+ * being 0; or "none". Returns
  * dims, the sum of the blocks. */
 int mc_pixel_layout(const mc_pixel_scene *ps, unsigned effects, char *buf, size_t size);
 

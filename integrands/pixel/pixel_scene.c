@@ -8,7 +8,8 @@
  *   - R is static and planar (a mesh whose vertices lie on one plane, or a
  *     disk): a ray from a point of a plane to a point off it meets the plane
  *     only at its start;
- *   - the light is a point strictly off R's plane, or a static emitting shape
+ *   - the light is a point or spot strictly off R's plane, a distant light
+ *     not parallel to it, or a static emitting shape
  *     that is planar or a sphere and lies strictly on one side of R's plane: a
  *     planar emitter meets its own shadow rays only at their ends, and a
  *     sphere's hidden half is excluded analytically (pixel.c, V = 0 without a
@@ -33,7 +34,7 @@
 
 static const char *const effect_names[MC_N_EFFECTS] = {
     "antialiasing", "depth-of-field", "motion-blur", "area-lights",
-    "delta-lights", "glossy", "occluders",
+    "delta-lights", "glossy", "occluders", "environment",
 };
 
 const char *mc_effect_name(int i) { return i >= 0 && i < MC_N_EFFECTS ? effect_names[i] : "?"; }
@@ -111,7 +112,7 @@ static int side_of_plane(const mc_shape *s, mc_vec3 q, mc_vec3 m)
 static bool *free_pairs(const mc_scene *s, size_t n_sources, bool *any_blocked)
 {
     size_t n = s->n_shapes;
-    bool lights = s->n_point_lights > 0;
+    bool lights = s->n_point_lights > 0 || s->has_environment;
     for (size_t i = 0; i < n; i++)
         lights |= s->shapes[i].area_light >= 0;
     *any_blocked = lights && n > 0; /* no light or no shape: no shadow ray at all */
@@ -138,9 +139,13 @@ static bool *free_pairs(const mc_scene *s, size_t n_sources, bool *any_blocked)
                 else
                     ok = planar && !es->moving && (e_planar || es->kind == MC_SHAPE_SPHERE) &&
                          side_of_plane(es, q, m) != 0;
+            } else if (src - n == s->n_point_lights) {
+                ok = planar && n == 1; /* the environment: a lone plane cannot block it */
             } else {
                 const mc_point_light *pl = &s->point_lights[src - n];
-                double h = planar ? mc_vec3_dot(m, mc_vec3_sub(pl->position, q)) : 0.0;
+                double h = !planar                         ? 0.0
+                           : pl->kind == MC_DELTA_DISTANT ? mc_vec3_dot(m, pl->dir)
+                                                          : mc_vec3_dot(m, mc_vec3_sub(pl->position, q));
                 ok = planar && n == 1 && h != 0.0;
             }
             table[r * n_sources + src] = ok;
@@ -172,6 +177,8 @@ static unsigned scene_effects(const mc_scene *s, const mc_lights *lights)
         e |= MC_EFFECT_AREA_LIGHTS;
     if (s->n_point_lights > 0)
         e |= MC_EFFECT_DELTA_LIGHTS;
+    if (s->has_environment)
+        e |= MC_EFFECT_ENVIRONMENT;
     for (size_t i = 0; i < s->n_shapes; i++) {
         const mc_material *m = &s->materials[s->shapes[i].material];
         if (m->kind == MC_MATERIAL_PHONG && (m->ks[0] > 0 || m->ks[1] > 0 || m->ks[2] > 0))
@@ -272,6 +279,28 @@ static mc_status check_scene(const mc_scene *s, mc_error *err)
     return MC_OK;
 }
 
+/* A length that takes a ray from any point of any shape past every shape:
+ * twice the radius about the origin that holds them all, plus 1. */
+static double far_length(const mc_scene *s)
+{
+    double r = 0.0;
+    for (size_t i = 0; i < s->n_shapes; i++) {
+        const mc_shape *sh = &s->shapes[i];
+        if (sh->kind != MC_SHAPE_MESH) {
+            r = fmax(r, mc_vec3_length(sh->center0) + sh->radius);
+            if (sh->moving)
+                r = fmax(r, mc_vec3_length(sh->center1) + sh->radius);
+            continue;
+        }
+        for (int pose = 0; pose < 2; pose++) {
+            const double *v = pose ? sh->p1 : sh->p0;
+            for (size_t k = 0; v && k < sh->n_vertices; k++)
+                r = fmax(r, mc_vec3_length(mc_vec3_make(v[3 * k], v[3 * k + 1], v[3 * k + 2])));
+        }
+    }
+    return 2.0 * r + 1.0;
+}
+
 static mc_status prepare(mc_pixel_scene *ps, mc_error *err)
 {
     mc_status s = check_scene(&ps->scene, err);
@@ -284,7 +313,8 @@ static mc_status prepare(mc_pixel_scene *ps, mc_error *err)
             return mc_error_set(err, MC_EUSAGE, "%s: shape %zu is an area light that moves; "
                                 "emitters must be static", ps->scene.name, i);
     ps->effects = scene_effects(&ps->scene, &ps->lights);
-    ps->n_sources = ps->scene.n_shapes + ps->scene.n_point_lights;
+    ps->n_sources = ps->scene.n_shapes + ps->scene.n_point_lights + ps->scene.has_environment;
+    ps->far = far_length(&ps->scene);
     bool blocked;
     ps->free_pair = free_pairs(&ps->scene, ps->n_sources, &blocked);
     if (blocked)
@@ -457,7 +487,8 @@ bool mc_pixel_analytic(const mc_pixel_scene *ps, unsigned effects, int x, int y,
     mc_pixel_ctx ctx;
     mc_counters counters = {0};
     if (!mc_pixel_first_hit(ps, org, dir, weight, time, &ctx, &counters)) {
-        rgb[0] = rgb[1] = rgb[2] = 0.0;
+        for (int c = 0; c < 3; c++)
+            rgb[c] = weight * ps->scene.environment_L[c];
         return true;
     }
     const mc_shape *hit_shape = &ps->scene.shapes[ctx.shape];
@@ -489,8 +520,10 @@ bool mc_pixel_analytic(const mc_pixel_scene *ps, unsigned effects, int x, int y,
         for (int c = 0; c < 3; c++)
             rgb[c] += m->kd[c] / 3.14159265358979323846 * e->L[c] * g;
     }
+    /* No occluder: the whole hemisphere sees the environment, whose
+     * irradiance is pi L. */
     for (int c = 0; c < 3; c++)
-        rgb[c] *= ctx.weight;
+        rgb[c] = ctx.weight * (rgb[c] + m->kd[c] * ps->scene.environment_L[c]);
     return true;
 }
 
@@ -517,11 +550,17 @@ int mc_pixel_layout(const mc_pixel_scene *ps, unsigned effects, char *buf, size_
             dims += outer[i].dims;
         }
     /* The inner blocks: one sample of each technique of the MIS default (pixel.c),
-     * light then brdf; none without area lights (the inner integral is 0). */
+     * light, brdf, then environment; none without area or infinite lights (the
+     * inner integral is 0). */
     if (ps->lights.n > 0) {
         len += (size_t)snprintf(buf + len, len < size ? size - len : 0, "%slight[3] brdf[2]",
                                 len ? " " : "");
         dims += 5;
+    }
+    if (ps->scene.has_environment) {
+        len += (size_t)snprintf(buf + len, len < size ? size - len : 0, "%s%senvironment[2]",
+                                len ? " " : "", ps->lights.n ? "" : "brdf[2] ");
+        dims += ps->lights.n ? 2 : 4;
     }
     if (!len)
         snprintf(buf, size, "none");
@@ -623,9 +662,11 @@ void mc_pixel_print_info(const mc_pixel_scene *ps, long spp, FILE *out)
                      "%zu)\n", ps->n_moving);
     else
         fprintf(out, "no\n");
-    int d = ps->lights.n ? 2 : 0;
-    fprintf(out, "techniques: uniform[%d] cosine[%d] brdf[%d]%s%s\n", d, d, d,
-            ps->lights.n ? " light[3]" : "", ps->lights.has_sphere ? " light-solid-angle[3]" : "");
+    bool env = s->has_environment;
+    int d = ps->lights.n || env ? 2 : 0;
+    fprintf(out, "techniques: uniform[%d] cosine[%d] brdf[%d]%s%s%s\n", d, d, d,
+            ps->lights.n ? " light[3]" : "", ps->lights.has_sphere ? " light-solid-angle[3]" : "",
+            env ? " environment[2]" : "");
     fprintf(out, "samples per pixel: %ld%s\n", spp > 0 ? spp : (long)s->pixel_samples,
             spp > 0 ? "" : " (the scene's)");
     size_t free_pairs = 0, pairs = 0;
