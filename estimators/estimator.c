@@ -1,6 +1,7 @@
 /* estimator.c: building estimators from specs, binding them to integrands. */
 #include "estimator.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,6 +13,32 @@ const mc_estimator_type *mc_estimator_type_find(const char *name)
         if (!strcmp((*t)->name, name))
             return *t;
     return NULL;
+}
+
+/* The sampler the `sampler` key names (independent by default), its keys
+ * left for check_keys. */
+static mc_status read_sampler(const mc_spec *spec, mc_sampler_config **out, mc_error *err)
+{
+    const char *name;
+    mc_status s = mc_spec_word(spec, "sampler", "independent", NULL, &name, err);
+    return s ? s : mc_sampler_config_parse(spec, name, true, out, err);
+}
+
+/* Reject keys that are neither the type's nor the named sampler's. */
+static mc_status check_keys(const mc_spec *spec, const mc_param *params,
+                            const mc_sampler_config *sampler, const char *what, mc_error *err)
+{
+    mc_spec own = *spec;
+    own.params = malloc((spec->count ? spec->count : 1) * sizeof *own.params);
+    if (!own.params)
+        return mc_error_set(err, MC_EIO, "out of memory");
+    own.count = 0;
+    for (size_t i = 0; i < spec->count; i++)
+        if (!sampler || !mc_sampler_is_key(sampler->type, spec->params[i].key))
+            own.params[own.count++] = spec->params[i];
+    mc_status s = mc_spec_check_keys(&own, params, what, err);
+    free(own.params);
+    return s;
 }
 
 mc_status mc_estimator_create(const char *spec_text, mc_estimator **out, mc_error *err)
@@ -28,10 +55,13 @@ mc_status mc_estimator_create(const char *spec_text, mc_estimator **out, mc_erro
                               names.data);
         mc_strbuf_free(&names);
     }
+    mc_sampler_config *sampler = NULL;
+    if (!status && type->takes_sampler)
+        status = read_sampler(&spec, &sampler, err);
     if (!status) {
         char what[128];
         snprintf(what, sizeof what, "estimator '%s'", type->name);
-        status = mc_spec_check_keys(&spec, type->params, what, err);
+        status = check_keys(&spec, type->params, sampler, what, err);
     }
     mc_estimator *est = NULL;
     if (!status) {
@@ -42,10 +72,20 @@ mc_status mc_estimator_create(const char *spec_text, mc_estimator **out, mc_erro
     if (!status) {
         est->type = type;
         status = type->create(&spec, est, err);
-        if (status) {
-            mc_estimator_free(est);
-            est = NULL;
-        }
+    }
+    if (!status && sampler && strcmp(sampler->type->name, "independent")) {
+        mc_strbuf sb = {0};
+        mc_strbuf_printf(&sb, "%s%s%s", est->canonical, strchr(est->canonical, ':') ? "," : ":",
+                         sampler->keys);
+        free(est->canonical);
+        est->canonical = mc_strbuf_take(&sb);
+        est->sampler = sampler;
+        sampler = NULL;
+    }
+    mc_sampler_config_free(sampler);
+    if (status && est) {
+        mc_estimator_free(est);
+        est = NULL;
     }
     mc_spec_free(&spec);
     *out = est;
@@ -60,6 +100,7 @@ void mc_estimator_free(mc_estimator *est)
         est->type->destroy(est);
     else
         free(est->params);
+    mc_sampler_config_free(est->sampler);
     free(est->canonical);
     free(est);
 }
@@ -87,7 +128,71 @@ mc_plan *mc_plan_alloc(size_t size, const char *canonical)
     return plan;
 }
 
+mc_plan *mc_plan_alloc_sampled(size_t size, const char *canonical, const mc_estimator *est)
+{
+    if (!est->sampler)
+        return mc_plan_alloc(size, canonical);
+    mc_strbuf sb = {0};
+    mc_strbuf_printf(&sb, "%s%s%s", canonical, strchr(canonical, ':') ? "," : ":",
+                     est->sampler->keys);
+    mc_plan *plan = mc_plan_alloc(size, sb.data);
+    mc_strbuf_free(&sb);
+    plan->sampler = est->sampler;
+    return plan;
+}
+
 void mc_estimator_free_plan(mc_plan *plan) { free(plan); }
+
+void mc_plan_layout(const mc_integrand *ig, int outer_dims, int inner_dims,
+                    mc_sampler_layout *layout)
+{
+    int sizes[MC_SAMPLER_MAX_DIM], count = 0;
+    for (int j = 0; j < outer_dims; j += 2)
+        sizes[count++] = outer_dims - j >= 2 ? 2 : 1;
+    if (ig->outer && inner_dims > 0)
+        sizes[count++] = inner_dims;
+    else
+        for (int j = 0; j < inner_dims; j += 2)
+            sizes[count++] = inner_dims - j >= 2 ? 2 : 1;
+    mc_error err;
+    mc_status s = mc_sampler_layout_groups(sizes, count, layout, &err);
+    assert(!s); /* d_outer + dim_u <= MC_MAX_DIM_OUTER + MC_MAX_DIM_U < MC_SAMPLER_MAX_DIM */
+    (void)s;
+}
+
+mc_status mc_plan_check_layout(const mc_plan *plan, const mc_sampler_layout *layout, char *why,
+                               size_t why_size)
+{
+    if (!plan->sampler)
+        return MC_OK;
+    mc_sampler *s;
+    mc_error err = {0};
+    mc_status status = mc_sampler_create(plan->sampler, layout, &s, &err);
+    mc_sampler_free(s);
+    if (status)
+        snprintf(why, why_size, "%s", err.msg);
+    return status;
+}
+
+mc_sampler *mc_run_sampler(mc_run *run, const mc_plan *plan, int slot,
+                           const mc_sampler_layout *layout, uint64_t n)
+{
+    if (!plan->sampler)
+        return NULL;
+    assert(slot >= 0 && slot < MC_SCRATCH_SAMPLERS);
+    mc_sampler **s = &run->scratch->samplers[slot];
+    if (!*s || (*s)->cfg != plan->sampler || memcmp(&(*s)->layout, layout, sizeof *layout)) {
+        mc_sampler_free(*s);
+        mc_error err = {0};
+        if (mc_sampler_create(plan->sampler, layout, s, &err)) {
+            /* bind checked the layout (mc_plan_check_layout): only memory is left */
+            fprintf(stderr, "mcvar: %s\n", err.msg);
+            abort();
+        }
+    }
+    mc_sampler_randomize(*s, &run->rng, n);
+    return *s;
+}
 
 double mc_estimator_variance_order(const mc_estimator *est, const mc_plan *plan,
                                    const mc_integrand *ig, size_t n)
@@ -98,4 +203,18 @@ double mc_estimator_variance_order(const mc_estimator *est, const mc_plan *plan,
 double mc_variance_order_independent(const mc_plan *plan, const mc_integrand *ig, size_t n)
 {
     return -1.0;
+}
+
+double mc_variance_order_sampled(const mc_plan *plan, const mc_integrand *ig, size_t n)
+{
+    if (!plan->sampler)
+        return -1.0;
+    const char *name = plan->sampler->type->name;
+    if ((strcmp(name, "sobol") && strcmp(name, "pmj02")) || ig->outer || mc_integrand_dim(ig) != 2)
+        return NAN;
+    if (fabs(ig->stratified_slope - -2.0) < 1e-9) /* -(1 + 2/d), d = 2: smooth */
+        return -3.0;
+    if (fabs(ig->stratified_slope - -1.5) < 1e-9) /* -(1 + 1/d): a discontinuity */
+        return -1.5;
+    return NAN;
 }

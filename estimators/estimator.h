@@ -19,9 +19,13 @@
 #include "core/pareto.h"
 #include "core/rng.h"
 #include "core/spec.h"
+#include "estimators/samplers/sampler.h"
 #include "integrands/integrand.h"
 
-enum { MC_BATCH = 256 };
+enum {
+    MC_BATCH = 256,
+    MC_SCRATCH_SAMPLERS = MC_MAX_TECHNIQUES, /* sampler slots of one thread */
+};
 
 /* Per-thread buffers, sized for one integrand (estimators/scratch.c). */
 typedef struct mc_scratch {
@@ -31,6 +35,9 @@ typedef struct mc_scratch {
     double *pdf2; /* MC_BATCH */
     double *f;    /* MC_BATCH * n_values */
     void *ctx;    /* MC_MAX_CTX bytes, aligned for any type */
+    /* The thread's sampler instances (mc_run_sampler), one per slot: made on
+     * the first estimate of a cell and kept while config and layout stay. */
+    mc_sampler *samplers[MC_SCRATCH_SAMPLERS];
 } mc_scratch;
 
 mc_scratch *mc_scratch_alloc(const mc_integrand *ig);
@@ -57,6 +64,7 @@ typedef struct mc_estimator mc_estimator;
  * struct starts with this member, so the driver can read the canonical spec. */
 typedef struct mc_plan {
     char *canonical; /* e.g. "importance:technique=cosine": every choice spelled out */
+    const mc_sampler_config *sampler; /* the estimator's; NULL: independent (mc_run_rng) */
 } mc_plan;
 
 typedef struct mc_estimator_type {
@@ -81,13 +89,23 @@ typedef struct mc_estimator_type {
      * integrand's stratified_slope. NULL: unknown. The driver writes it into
      * each row (theory_slope), which is all the reports know of it. */
     double (*variance_order)(const mc_plan *plan, const mc_integrand *ig, size_t n);
+    /* Takes the `sampler` key (its params list it) and the keys of the sampler
+     * it names; mc_estimator_create reads them into est->sampler and appends
+     * them to the canonical spec when the sampler is not `independent`. */
+    bool takes_sampler;
 } mc_estimator_type;
 
 struct mc_estimator {
     const mc_estimator_type *type;
     char *canonical;
     void *params;
+    mc_sampler_config *sampler; /* NULL: independent, today's stream */
 };
+
+/* The `sampler` key, for the params of a type that takes it. */
+#define MC_SAMPLER_PARAM                                                                       \
+    {"sampler", "name", "independent",                                                         \
+     "where the primary numbers come from (mcvar list samplers), its keys beside"}
 
 extern const mc_estimator_type *const mc_estimator_types[]; /* NULL-terminated */
 const mc_estimator_type *mc_estimator_type_find(const char *name);
@@ -110,8 +128,52 @@ double mc_estimator_variance_order(const mc_estimator *est, const mc_plan *plan,
  * of a fixed mix of independent groups (uniform, importance, splitting,
  * roulette, mis). */
 double mc_variance_order_independent(const mc_plan *plan, const mc_integrand *ig, size_t n);
+/* The order of an estimator that takes a sampler: -1 under independent; under
+ * sobol or pmj02 on an integrand of 2 primary dimensions, -3 when it is
+ * smooth and -1.5 across a discontinuity (Owen 1997, "Scrambled net variance
+ * for integrals of smooth functions"; the integrand's stratified_slope,
+ * -(1 + 2/d) or -(1 + 1/d), tells which) and has no outer stage (so that
+ * the samples are one 2-D point set); NaN elsewhere (halton, lattice, lhs,
+ * other dimensions, splitting's two sequences). */
+double mc_variance_order_sampled(const mc_plan *plan, const mc_integrand *ig, size_t n);
 /* Allocate a zeroed plan of size bytes whose canonical spec is canonical. */
 mc_plan *mc_plan_alloc(size_t size, const char *canonical);
+/* The same for an estimator that takes a sampler: the canonical spec gets
+ * est's sampler keys (",sampler=sobol,scramble=owen,padding=groups", after a
+ * ':' when canonical has none) unless the sampler is independent. */
+mc_plan *mc_plan_alloc_sampled(size_t size, const char *canonical, const mc_estimator *est);
+
+/* How an estimator's primary numbers map onto a sampler's dimensions. A row of
+ * outer_dims outer numbers (0 or ig->d_outer) then inner_dims inner ones (0 or
+ * a technique's dim_u) is one point. The outer numbers are grouped in
+ * consecutive pairs, which for a pixel is its layout pixel[2] lens[2] time[1]
+ * (mc_pixel_layout; time, the one single block, comes last); with an outer
+ * stage the inner numbers are one group, the technique's block (light[3] or
+ * brdf[2] for a pixel), without one they are in pairs too (an analytic
+ * integrand's dimensions). */
+void mc_plan_layout(const mc_integrand *ig, int outer_dims, int inner_dims,
+                    mc_sampler_layout *layout);
+/* For bind: MC_OK when plan's sampler fits layout, else MC_EUSAGE and the
+ * reason in why (padding=global beyond the sampler's dimensions). */
+mc_status mc_plan_check_layout(const mc_plan *plan, const mc_sampler_layout *layout, char *why,
+                               size_t why_size);
+/* The sampler of slot (< MC_SCRATCH_SAMPLERS) for layout, freshly randomized
+ * from run->rng for n points; NULL under independent, where the estimator
+ * draws from run->rng itself (mc_run_fill). */
+mc_sampler *mc_run_sampler(mc_run *run, const mc_plan *plan, int slot,
+                           const mc_sampler_layout *layout, uint64_t n);
+
+/* Points start..start+count-1 of s, of dims numbers each, into out: from
+ * run->rng in order when s is NULL, the stream an estimator without a sampler
+ * draws. */
+static inline void mc_run_fill(mc_run *run, mc_sampler *s, uint64_t start, size_t count,
+                               size_t dims, double *out)
+{
+    if (s)
+        mc_sampler_fill(s, start, count, out);
+    else
+        mc_rng_fill(&run->rng, out, count * dims);
+}
 
 /* One estimate of item run->item: out[ig->n_values]. */
 static inline void mc_run_estimate(const mc_estimator *est, const mc_plan *plan,

@@ -1,7 +1,8 @@
 /* importance.c: importance sampling, (1/n) sum f(x_i)/p(x_i) with x_i ~ p, one
  * technique of the integrand (Hanrahan, "Monte Carlo Integration", 2003,
  * "Importance Sampling"; unbiased wherever p > 0 on the support of f). Default:
- * the integrand's preferred technique. */
+ * the integrand's preferred technique. The n samples are the n points of the
+ * sampler (sampler=), as in uniform.c. */
 #include "estimators/estimator.h"
 #include "estimators/one_sample.h"
 
@@ -16,6 +17,7 @@ typedef struct importance_plan {
 
 static const mc_param importance_params_doc[] = {
     {"technique", "name", "preferred", "the technique to sample (the integrand's preferred one by default)"},
+    MC_SAMPLER_PARAM,
     {NULL, NULL, NULL, NULL},
 };
 
@@ -37,17 +39,21 @@ static mc_status importance_bind(const mc_estimator *est, const mc_integrand *ig
     }
     char canonical[256];
     snprintf(canonical, sizeof canonical, "importance:technique=%s", ig->techniques[t].name);
-    importance_plan *pl = (importance_plan *)mc_plan_alloc(sizeof *pl, canonical);
+    importance_plan *pl = (importance_plan *)mc_plan_alloc_sampled(sizeof *pl, canonical, est);
     pl->technique = t;
-    *plan = &pl->base;
-    return MC_OK;
+    mc_status s = mc_one_sample_check(&pl->base, ig, t, why, why_size);
+    if (s)
+        mc_estimator_free_plan(&pl->base);
+    else
+        *plan = &pl->base;
+    return s;
 }
 
 static void importance_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
                                 mc_run *run, double *out)
 {
     const importance_plan *pl = (const importance_plan *)plan;
-    mc_estimate_independent(ig, pl->technique, n, run, out);
+    mc_estimate_mean(plan, ig, pl->technique, n, run, out);
 }
 
 const mc_estimator_type mc_estimator_importance = {
@@ -57,5 +63,6 @@ const mc_estimator_type mc_estimator_importance = {
     .create = importance_create,
     .bind = importance_bind,
     .estimate = importance_estimate,
-    .variance_order = mc_variance_order_independent,
+    .variance_order = mc_variance_order_sampled,
+    .takes_sampler = true,
 };

@@ -14,7 +14,11 @@
  *   V[F_balance] <= V[F_any] + (1/min_i n_i - 1/n) I^2.
  * n_i = floor(fraction_i n), the remainder going one each to the largest
  * fractional parts. The weights are computed on q / max q, so neither a huge
- * pdf nor beta overflows; an infinite pdf (a delta) takes all the weight. */
+ * pdf nor beta overflows; an infinite pdf (a delta) takes all the weight.
+ *
+ * Under a sampler (sampler=) each technique's n_i samples are the n_i points
+ * of a sequence of its own (outer numbers first, then the technique's dim_u),
+ * randomized apart from the other techniques' in the order of the list. */
 #include "estimators/estimator.h"
 #include "estimators/mis.h"
 #include "estimators/one_sample.h"
@@ -50,6 +54,7 @@ static const mc_param mis_params_doc[] = {
     {"fractions", "real[]", "equal", "share of the n samples per technique, summing to 1"},
     {"beta", "real", "2", "exponent of the power heuristic"},
     {"alpha", "real", "0.1", "cutoff of the cutoff heuristic, relative to the largest q"},
+    MC_SAMPLER_PARAM,
     {NULL, NULL, NULL, NULL},
 };
 
@@ -237,12 +242,18 @@ static mc_status mis_bind(const mc_estimator *est, const mc_integrand *ig, mc_pl
         mc_strbuf_printf(&sb, "%s%s", i ? "," : "", ig->techniques[tmp.technique[i]].name);
     mc_strbuf_printf(&sb, "],fractions=");
     mc_strbuf_reals(&sb, tmp.fraction, (size_t)tmp.count, false);
-    mis_plan *pl = (mis_plan *)mc_plan_alloc(sizeof *pl, sb.data);
+    mis_plan *pl = (mis_plan *)mc_plan_alloc_sampled(sizeof *pl, sb.data, est);
     mc_strbuf_free(&sb);
     tmp.base = pl->base;
     *pl = tmp;
-    *plan = &pl->base;
-    return MC_OK;
+    mc_status s = MC_OK;
+    for (int i = 0; i < pl->count && !s; i++)
+        s = mc_one_sample_check(&pl->base, ig, pl->technique[i], why, why_size);
+    if (s)
+        mc_estimator_free_plan(&pl->base);
+    else
+        *plan = &pl->base;
+    return s;
 }
 
 /* Add to sums[k] the sum over count samples of technique slot i of
@@ -297,10 +308,16 @@ static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, 
     for (int i = 0; i < pl->count; i++) {
         const mc_technique *tech = &ig->techniques[pl->technique[i]];
         double sum[MC_MAX_VALUES] = {0};
+        mc_sampler *sampler = NULL;
+        if (plan->sampler && n_i[i] > 0) {
+            mc_sampler_layout layout;
+            mc_one_sample_layout(ig, pl->technique[i], &layout);
+            sampler = mc_run_sampler(run, plan, i, &layout, n_i[i]);
+        }
         if (!ig->outer) {
             for (size_t start = 0; start < n_i[i]; start += MC_BATCH) {
                 size_t count = n_i[i] - start < MC_BATCH ? n_i[i] - start : MC_BATCH;
-                mc_rng_fill(&run->rng, s->u, count * (size_t)tech->dim_u);
+                mc_run_fill(run, sampler, start, count, (size_t)tech->dim_u, s->u);
                 c->evals += count;
                 c->dims += count * (uint64_t)tech->dim_u;
                 tech->sample(ig, NULL, s->u, count, s->x, s->pdf, c);
@@ -311,7 +328,7 @@ static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, 
             double u[MC_MAX_DIM_OUTER + MC_MAX_DIM_U];
             size_t dims = (size_t)(ig->d_outer + tech->dim_u);
             for (size_t j = 0; j < n_i[i]; j++) {
-                mc_rng_fill(&run->rng, u, dims);
+                mc_run_fill(run, sampler, j, 1, dims, u);
                 c->evals++;
                 c->outer++;
                 c->dims += dims;
@@ -341,5 +358,6 @@ const mc_estimator_type mc_estimator_mis = {
     .bind = mis_bind,
     .estimate = mis_estimate,
     .destroy = mis_destroy,
-    .variance_order = mc_variance_order_independent,
+    .variance_order = mc_variance_order_sampled,
+    .takes_sampler = true,
 };

@@ -151,18 +151,33 @@ bool mc_unit_cube_only(const mc_integrand *ig, char *why, size_t why_size)
     return false;
 }
 
-void mc_estimate_independent(const mc_integrand *ig, int t, size_t n, mc_run *run, double *out)
+void mc_estimate_mean(const mc_plan *plan, const mc_integrand *ig, int t, size_t n, mc_run *run,
+                      double *out)
 {
     size_t dims = (size_t)mc_one_sample_dims(ig, t);
+    mc_sampler_layout layout;
+    mc_sampler *sampler = NULL;
+    if (plan->sampler) {
+        mc_one_sample_layout(ig, t, &layout);
+        sampler = mc_run_sampler(run, plan, 0, &layout, n);
+    }
     double sums[MC_MAX_VALUES] = {0};
     for (size_t start = 0; start < n; start += MC_BATCH) {
         size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
-        mc_rng_fill(&run->rng, run->scratch->u, count * dims);
+        mc_run_fill(run, sampler, start, count, dims, run->scratch->u);
         const double *values = mc_one_sample_batch(ig, t, run->scratch->u, count, run);
         mc_sum_values(ig, values, count, sums, run);
     }
     for (int j = 0; j < ig->n_values; j++)
         out[j] = sums[j] / (double)n;
+}
+
+mc_status mc_one_sample_check(const mc_plan *plan, const mc_integrand *ig, int t, char *why,
+                              size_t why_size)
+{
+    mc_sampler_layout layout;
+    mc_one_sample_layout(ig, t, &layout);
+    return mc_plan_check_layout(plan, &layout, why, why_size);
 }
 
 mc_status mc_technique_key_create(const mc_spec *spec, mc_estimator *est, const char *name,

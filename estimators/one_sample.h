@@ -37,8 +37,21 @@ int mc_resolve_technique(const mc_integrand *ig, const char *name, char *why, si
  * otherwise false and the reason in why. */
 bool mc_unit_cube_only(const mc_integrand *ig, char *why, size_t why_size);
 
-/* out[k] = (1/n) sum of n independent one-sample estimates with technique t. */
-void mc_estimate_independent(const mc_integrand *ig, int t, size_t n, mc_run *run, double *out);
+/* out[k] = (1/n) sum of n one-sample estimates with technique t, their
+ * primary numbers the n points of plan's sampler (one point a row, outer
+ * numbers first: mc_plan_layout), or independent ones from run->rng. */
+void mc_estimate_mean(const mc_plan *plan, const mc_integrand *ig, int t, size_t n, mc_run *run,
+                      double *out);
+/* The layout of technique t's rows (outer numbers, then the technique's). */
+static inline void mc_one_sample_layout(const mc_integrand *ig, int t, mc_sampler_layout *layout)
+{
+    mc_plan_layout(ig, ig->d_outer, ig->techniques[t].dim_u, layout);
+}
+
+/* For the estimators that take a sampler: MC_OK when plan's sampler fits
+ * technique t's rows, else MC_EUSAGE and the reason in why. */
+mc_status mc_one_sample_check(const mc_plan *plan, const mc_integrand *ig, int t, char *why,
+                              size_t why_size);
 
 /* For estimators whose one key is `technique`: est->params becomes the name
  * (a string, or NULL when absent) and est->canonical `name[:technique=T]`. */

@@ -12,7 +12,11 @@
  * relative to the integrand's scale and the sample stream is the one the plain
  * estimator sees: with tau = 0 nothing is ever terminated and the estimate is
  * bit for bit the importance (or uniform) estimate with the same technique. The
- * pilot costs 32 cheap evaluations per replicate, counted in the time columns. */
+ * pilot costs 32 cheap evaluations per replicate, counted in the time columns.
+ *
+ * Under a sampler (sampler=) the n samples are its n points, one point a
+ * sample (outer numbers first); the pilot and the decisions stay on rng_aux,
+ * so tau = 0 is still the plain estimator with the same sampler. */
 #include "estimators/estimator.h"
 #include "estimators/one_sample.h"
 
@@ -37,6 +41,7 @@ typedef struct roulette_plan {
 static const mc_param roulette_params_doc[] = {
     {"tau", "real", "0.5", "threshold relative to the pilot's mean |c/p|; 0 never terminates"},
     {"technique", "name", "preferred", "the technique of the samples"},
+    MC_SAMPLER_PARAM,
     {NULL, NULL, NULL, NULL},
 };
 
@@ -85,12 +90,16 @@ static mc_status roulette_bind(const mc_estimator *est, const mc_integrand *ig, 
     mc_strbuf_printf(&sb, "roulette:tau=");
     mc_strbuf_real(&sb, p->tau);
     mc_strbuf_printf(&sb, ",technique=%s", ig->techniques[t].name);
-    roulette_plan *pl = (roulette_plan *)mc_plan_alloc(sizeof *pl, sb.data);
+    roulette_plan *pl = (roulette_plan *)mc_plan_alloc_sampled(sizeof *pl, sb.data, est);
     mc_strbuf_free(&sb);
     pl->tau = p->tau;
     pl->technique = t;
-    *plan = &pl->base;
-    return MC_OK;
+    mc_status s = mc_one_sample_check(&pl->base, ig, t, why, why_size);
+    if (s)
+        mc_estimator_free_plan(&pl->base);
+    else
+        *plan = &pl->base;
+    return s;
 }
 
 /* One sample at primary numbers u: fixes the context, samples x and returns the
@@ -157,13 +166,19 @@ static void roulette_estimate(const mc_plan *plan, const mc_integrand *ig, size_
         threshold = pl->tau * pilot / PILOT_SAMPLES;
     }
 
+    mc_sampler *sampler = NULL;
+    if (plan->sampler) {
+        mc_sampler_layout layout;
+        mc_one_sample_layout(ig, pl->technique, &layout);
+        sampler = mc_run_sampler(run, plan, 0, &layout, n);
+    }
     /* Values go through mc_sum_values in batches of MC_BATCH, the order of the
      * plain estimator (one_sample.c). */
     double sums[MC_MAX_VALUES] = {0};
     for (size_t start = 0; start < n; start += MC_BATCH) {
         size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
         /* The batch's numbers in one fill, as the plain estimator draws them. */
-        mc_rng_fill(&run->rng, s->u, count * dims);
+        mc_run_fill(run, sampler, start, count, dims, s->u);
         for (size_t i = 0; i < count; i++) {
             c->evals++;
             c->dims += dims;
@@ -192,6 +207,15 @@ static void roulette_estimate(const mc_plan *plan, const mc_integrand *ig, size_
         out[v] = sums[v] / (double)n;
 }
 
+/* With tau > 0 each terminated sample adds noise of its own, independent of
+ * the other samples', so the order is -1 whatever the sampler; with tau = 0
+ * it is the plain estimator's. */
+static double roulette_variance_order(const mc_plan *plan, const mc_integrand *ig, size_t n)
+{
+    const roulette_plan *pl = (const roulette_plan *)plan;
+    return pl->tau > 0 ? -1.0 : mc_variance_order_sampled(plan, ig, n);
+}
+
 const mc_estimator_type mc_estimator_roulette = {
     .name = "roulette",
     .summary = "evaluate c, continue to the costly v with probability min(1, |c/p|/threshold)",
@@ -200,5 +224,6 @@ const mc_estimator_type mc_estimator_roulette = {
     .bind = roulette_bind,
     .estimate = roulette_estimate,
     .destroy = roulette_destroy,
-    .variance_order = mc_variance_order_independent,
+    .variance_order = roulette_variance_order,
+    .takes_sampler = true,
 };

@@ -1,4 +1,5 @@
-/* scratch.c: per-thread sample buffers for the batched estimators. */
+/* scratch.c: per-thread sample buffers and sampler instances for the batched
+ * estimators. */
 #include "estimator.h"
 
 #include <stdlib.h>
@@ -32,5 +33,7 @@ void mc_scratch_free(mc_scratch *s)
     free(s->pdf2);
     free(s->f);
     free(s->ctx);
+    for (int k = 0; k < MC_SCRATCH_SAMPLERS; k++)
+        mc_sampler_free(s->samplers[k]);
     free(s);
 }

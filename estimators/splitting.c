@@ -7,7 +7,13 @@
  * so the costly outer stage is paid once per k evaluations. With n inner
  * evaluations there are N_o = ceil(n / k) outer samples; the last one gets the
  * remainder k_j = n - (N_o - 1) k, which keeps the estimate unbiased. It needs an
- * outer stage: with none, it would be the importance estimator. */
+ * outer stage: with none, it would be the importance estimator.
+ *
+ * Under a sampler (sampler=) the outer samples are the N_o points of one
+ * sequence over the outer dimensions, and the inner samples the n points of
+ * another over the technique's dim_u: outer sample j takes inner points
+ * j k .. j k + k_j - 1. Each sequence is randomized on its own, so every
+ * sample is still uniform and the estimate unbiased. */
 #include "estimators/estimator.h"
 #include "estimators/one_sample.h"
 
@@ -29,6 +35,7 @@ typedef struct splitting_plan {
 static const mc_param splitting_params_doc[] = {
     {"k", "int", "4", "inner samples per outer sample, 1 to 256"},
     {"technique", "name", "preferred", "the technique of the inner samples"},
+    MC_SAMPLER_PARAM,
     {NULL, NULL, NULL, NULL},
 };
 
@@ -75,11 +82,21 @@ static mc_status splitting_bind(const mc_estimator *est, const mc_integrand *ig,
     char canonical[256];
     snprintf(canonical, sizeof canonical, "splitting:k=%ld,technique=%s", p->k,
              ig->techniques[t].name);
-    splitting_plan *pl = (splitting_plan *)mc_plan_alloc(sizeof *pl, canonical);
+    splitting_plan *pl = (splitting_plan *)mc_plan_alloc_sampled(sizeof *pl, canonical, est);
     pl->k = (size_t)p->k;
     pl->technique = t;
-    *plan = &pl->base;
-    return MC_OK;
+    mc_sampler_layout outer, inner;
+    mc_plan_layout(ig, 0, ig->techniques[t].dim_u, &inner);
+    mc_status s = mc_plan_check_layout(&pl->base, &inner, why, why_size);
+    if (!s && ig->d_outer > 0) {
+        mc_plan_layout(ig, ig->d_outer, 0, &outer);
+        s = mc_plan_check_layout(&pl->base, &outer, why, why_size);
+    }
+    if (s)
+        mc_estimator_free_plan(&pl->base);
+    else
+        *plan = &pl->base;
+    return s;
 }
 
 static void splitting_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n,
@@ -93,9 +110,22 @@ static void splitting_estimate(const mc_plan *plan, const mc_integrand *ig, size
     size_t n_outer = (n + pl->k - 1) / pl->k;
     double u_outer[MC_MAX_DIM_OUTER];
     double sums[MC_MAX_VALUES] = {0};
+    mc_sampler *outer = NULL, *inner_points = NULL;
+    if (plan->sampler) {
+        mc_sampler_layout layout;
+        if (ig->d_outer > 0) {
+            mc_plan_layout(ig, ig->d_outer, 0, &layout);
+            outer = mc_run_sampler(run, plan, 0, &layout, n_outer);
+        }
+        mc_plan_layout(ig, 0, tech->dim_u, &layout);
+        inner_points = mc_run_sampler(run, plan, 1, &layout, n);
+    }
     for (size_t j = 0; j < n_outer; j++) {
         size_t k = j + 1 < n_outer ? pl->k : n - j * pl->k;
-        mc_rng_fill(&run->rng, u_outer, (size_t)ig->d_outer);
+        if (outer)
+            mc_sampler_fill(outer, j, 1, u_outer);
+        else
+            mc_rng_fill(&run->rng, u_outer, (size_t)ig->d_outer);
         c->outer++;
         c->dims += (uint64_t)ig->d_outer;
         mc_outer_result r = mc_run_outer(ig, run, u_outer);
@@ -103,7 +133,7 @@ static void splitting_estimate(const mc_plan *plan, const mc_integrand *ig, size
         for (int v = 0; v < nv; v++)
             value[v] = r.term[v];
         if (!r.inner_zero) {
-            mc_rng_fill(&run->rng, s->u, k * (size_t)tech->dim_u);
+            mc_run_fill(run, inner_points, j * pl->k, k, (size_t)tech->dim_u, s->u);
             c->dims += k * (uint64_t)tech->dim_u;
             c->evals += k;
             tech->sample(ig, s->ctx, s->u, k, s->x, s->pdf, c);
@@ -132,5 +162,6 @@ const mc_estimator_type mc_estimator_splitting = {
     .bind = splitting_bind,
     .estimate = splitting_estimate,
     .destroy = splitting_destroy,
-    .variance_order = mc_variance_order_independent,
+    .variance_order = mc_variance_order_sampled,
+    .takes_sampler = true,
 };

@@ -1,13 +1,14 @@
 /* uniform.c: the basic Monte Carlo estimator, (measure / n) sum f(x_i) with x_i
  * uniform over the domain (technique 0); Hanrahan, "Monte Carlo Integration",
  * 2003, "Review: Basic MC Estimator". For a nested integrand each evaluation
- * gets its own outer sample. */
+ * gets its own outer sample; the n samples are the n points of the sampler
+ * (sampler=, independent by default), one point a sample. */
 #include "estimators/estimator.h"
 #include "estimators/one_sample.h"
 
 #include <string.h>
 
-static const mc_param uniform_params[] = {{NULL, NULL, NULL, NULL}};
+static const mc_param uniform_params[] = {MC_SAMPLER_PARAM, {NULL, NULL, NULL, NULL}};
 
 static mc_status uniform_create(const mc_spec *spec, mc_estimator *est, mc_error *err)
 {
@@ -18,14 +19,19 @@ static mc_status uniform_create(const mc_spec *spec, mc_estimator *est, mc_error
 static mc_status uniform_bind(const mc_estimator *est, const mc_integrand *ig, mc_plan **plan,
                               char *why, size_t why_size)
 {
-    *plan = mc_plan_alloc(sizeof(mc_plan), "uniform");
-    return MC_OK;
+    mc_plan *pl = mc_plan_alloc_sampled(sizeof(mc_plan), "uniform", est);
+    mc_status s = mc_one_sample_check(pl, ig, 0, why, why_size);
+    if (s)
+        mc_estimator_free_plan(pl);
+    else
+        *plan = pl;
+    return s;
 }
 
 static void uniform_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run,
                              double *out)
 {
-    mc_estimate_independent(ig, 0, n, run, out);
+    mc_estimate_mean(plan, ig, 0, n, run, out);
 }
 
 const mc_estimator_type mc_estimator_uniform = {
@@ -35,5 +41,6 @@ const mc_estimator_type mc_estimator_uniform = {
     .create = uniform_create,
     .bind = uniform_bind,
     .estimate = uniform_estimate,
-    .variance_order = mc_variance_order_independent,
+    .variance_order = mc_variance_order_sampled,
+    .takes_sampler = true,
 };
