@@ -13,6 +13,8 @@ test('resume', find_program('test_resume.sh'), args: [mcvar_exe, csv_untimed], t
 subdir('fuzz')
 test('samplers', executable('test_samplers', 'test_samplers.c', dependencies: mcvar_dep),
   timeout: 300)
+test('rqmc-estimators', executable('test_rqmc_estimators', 'test_rqmc_estimators.c',
+  dependencies: mcvar_dep), timeout: 300)
 test('analysis', executable('test_analysis', 'test_analysis.c', dependencies: mcvar_dep))
 test('warps-chi2', executable('test_warps_chi2', 'test_warps_chi2.c', dependencies: mcvar_dep),
   timeout: 600)
