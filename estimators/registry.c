@@ -18,3 +18,7 @@ const char *const mc_estimators_default[] = {
     "uniform", "importance", "stratified", "splitting", "roulette", "mis", "vegas",
     "miser", NULL,
 };
+
+const char *const mc_estimators_sampled_default[] = {
+    "uniform:sampler=sobol", "importance:sampler=sobol", NULL,
+};

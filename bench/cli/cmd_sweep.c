@@ -152,10 +152,12 @@ static int parse_sweep_args(int argc, char **argv, sweep_args *a, const char **r
         }
     }
     if (!a->n_estimators)
-        for (const char *const *e = mc_estimators_default; *e; e++) {
-            a->estimators = realloc(a->estimators, (a->n_estimators + 1) * sizeof(char *));
-            a->estimators[a->n_estimators++] = *e;
-        }
+        for (int list = 0; list < (a->quick ? 1 : 2); list++)
+            for (const char *const *e = list ? mc_estimators_sampled_default : mc_estimators_default;
+                 *e; e++) {
+                a->estimators = realloc(a->estimators, (a->n_estimators + 1) * sizeof(char *));
+                a->estimators[a->n_estimators++] = *e;
+            }
     if (!n_text)
         n_text = a->quick ? SWEEP_QUICK_N : SWEEP_N;
     mc_error err;
