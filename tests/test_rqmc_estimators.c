@@ -32,6 +32,7 @@
 #include "bench/harness/image.h"
 #include "core/stats.h"
 #include "estimators/estimators.h"
+#include "tests/cells.h"
 #include "tests/check.h"
 
 static const char *const sampled_estimators[] = {"uniform", "importance", "splitting",
@@ -39,50 +40,6 @@ static const char *const sampled_estimators[] = {"uniform", "importance", "split
 static const char *const rqmc_samplers[] = {"lhs", "halton", "sobol", "pmj02", "lattice",
                                             "sobol,scramble=lms-shift", "sobol,padding=global",
                                             NULL};
-
-static mc_estimator *make_estimator(const char *spec)
-{
-    mc_estimator *est;
-    mc_error err;
-    if (mc_estimator_create(spec, &est, &err)) {
-        check(false, "estimator '%s': %s", spec, err.msg);
-        return NULL;
-    }
-    return est;
-}
-
-static mc_integrand *make_integrand(const char *spec)
-{
-    mc_integrand *ig;
-    mc_error err;
-    if (mc_integrand_create(spec, &ig, &err)) {
-        check(false, "integrand '%s': %s", spec, err.msg);
-        return NULL;
-    }
-    return ig;
-}
-
-/* plan, or NULL when the pair does not apply (a usage error fails). */
-static mc_plan *bind(const mc_estimator *est, const mc_integrand *ig)
-{
-    mc_plan *plan;
-    char why[256];
-    if (mc_estimator_bind(est, ig, &plan, why, sizeof why))
-        check(false, "bind %s to %s: %s", est->canonical, ig->canonical, why);
-    return plan;
-}
-
-static bool run(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
-                uint64_t n, uint64_t m, mc_row *row)
-{
-    mc_cell_options opt = {.n = n, .replicates = m, .seed = 20261218, .threads = 2};
-    mc_error err;
-    if (mc_run_cell(ig, est, plan, &opt, row, &err)) {
-        check(false, "cell runs: %s", err.msg);
-        return false;
-    }
-    return true;
-}
 
 static void test_unbiased(void)
 {
@@ -104,7 +61,7 @@ static void test_unbiased(void)
                     mc_row row;
                     if (plan && !pass)
                         cells++;
-                    else if (plan && run(ig, est, plan, n, m, &row)) {
+                    else if (plan && run(ig, est, plan, n, m, 2, &row)) {
                         /* An exact estimator has only rounding left. */
                         bool exact = row.variance <= 1e-24 * row.reference * row.reference;
                         double p = exact ? (fabs(row.bias) <= 1e-12 * fabs(row.reference))
@@ -140,7 +97,7 @@ static double fitted_slope(const char *integrand, const char *estimator, double 
     *theory = NAN;
     for (int e = 6; plan && e <= 14; e++) {
         mc_row row;
-        if (!run(ig, est, plan, (uint64_t)1 << e, 128, &row))
+        if (!run(ig, est, plan, (uint64_t)1 << e, 128, 2, &row))
             break;
         double x = log((double)((uint64_t)1 << e)), y = log(row.variance);
         sx += x, sy += y, sxx += x * x, sxy += x * y, k++;
