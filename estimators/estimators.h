@@ -19,8 +19,8 @@ extern const mc_estimator_type mc_estimator_miser;      /* miser.c */
 extern const char *const mc_estimators_default[];
 /* The sampler series a full sweep with no -e adds after them (not --quick,
  * whose cells the CI bounds name): uniform and importance under Owen-scrambled
- * Sobol' (all five estimators that take a sampler nearly doubled the sweep's
- * CPU time; these two add about half). */
+ * Sobol' (they add a third to the sweep's sampling time; all five estimators
+ * that take a sampler would add two thirds). */
 extern const char *const mc_estimators_sampled_default[];
 
 /* Cells per axis of the stratified grid for n samples in d dimensions
