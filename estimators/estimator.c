@@ -143,17 +143,22 @@ mc_plan *mc_plan_alloc_sampled(size_t size, const char *canonical, const mc_esti
 
 void mc_estimator_free_plan(mc_plan *plan) { free(plan); }
 
+/* Groups of two over d dimensions (the last one 1-D for odd d) after sizes[*count]. */
+static void add_pairs(int d, int *sizes, int *count)
+{
+    for (int j = 0; j < d; j += 2)
+        sizes[(*count)++] = d - j >= 2 ? 2 : 1;
+}
+
 void mc_plan_layout(const mc_integrand *ig, int outer_dims, int inner_dims,
                     mc_sampler_layout *layout)
 {
     int sizes[MC_SAMPLER_MAX_DIM], count = 0;
-    for (int j = 0; j < outer_dims; j += 2)
-        sizes[count++] = outer_dims - j >= 2 ? 2 : 1;
+    add_pairs(outer_dims, sizes, &count);
     if (ig->outer && inner_dims > 0)
         sizes[count++] = inner_dims;
     else
-        for (int j = 0; j < inner_dims; j += 2)
-            sizes[count++] = inner_dims - j >= 2 ? 2 : 1;
+        add_pairs(inner_dims, sizes, &count);
     mc_error err;
     mc_status s = mc_sampler_layout_groups(sizes, count, layout, &err);
     assert(!s); /* d_outer + dim_u <= MC_MAX_DIM_OUTER + MC_MAX_DIM_U < MC_SAMPLER_MAX_DIM */

@@ -36,7 +36,8 @@ typedef struct mc_scratch {
     double *f;    /* MC_BATCH * n_values */
     void *ctx;    /* MC_MAX_CTX bytes, aligned for any type */
     /* The thread's sampler instances (mc_run_sampler), one per slot: made on
-     * the first estimate of a cell and kept while config and layout stay. */
+     * the first estimate of a cell and kept while config and layout stay.
+     * They read their estimator's config: free the scratch first. */
     mc_sampler *samplers[MC_SCRATCH_SAMPLERS];
 } mc_scratch;
 

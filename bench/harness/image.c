@@ -110,6 +110,12 @@ static mc_status image_integrand(const mc_render_options *opt, const mc_pixel_sc
                          est->canonical, (*ig)->canonical, why);
     else if (s)
         mc_error_set(err, s, "%s", why);
+    if (!s && (*plan)->sampler && opt->spp > MC_SAMPLER_MAX_N) {
+        s = mc_error_set(err, MC_EUSAGE, "estimator '%s': a sampler takes at most 2^32 samples",
+                         est->canonical);
+        mc_estimator_free_plan(*plan);
+        *plan = NULL;
+    }
     if (s) {
         mc_integrand_free(*ig);
         *ig = NULL;

@@ -187,7 +187,7 @@ void mc_sampler_free(mc_sampler *s)
 
 void mc_sampler_randomize(mc_sampler *s, mc_rng *rng, uint64_t n)
 {
-    assert(n >= 1 && n <= (UINT64_C(1) << 32));
+    assert(n >= 1 && n <= MC_SAMPLER_MAX_N);
     s->n = n;
     s->rng = rng;
     s->next = 0;

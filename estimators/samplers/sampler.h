@@ -42,6 +42,7 @@
 enum {
     MC_SAMPLER_MAX_DIM = 31, /* the dimensions of the Sobol' table (sobol.c) */
 };
+#define MC_SAMPLER_MAX_N (UINT64_C(1) << 32) /* points of one randomization */
 
 typedef enum mc_padding {
     MC_PADDING_GROUPS = 0, /* each group its own randomized sequence, index permuted */
