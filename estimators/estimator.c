@@ -159,6 +159,10 @@ void mc_plan_layout(const mc_integrand *ig, int outer_dims, int inner_dims,
         sizes[count++] = inner_dims;
     else
         add_pairs(inner_dims, sizes, &count);
+    if (!count) { /* no numbers at all (a pixel centre lit by a point light) */
+        memset(layout, 0, sizeof *layout);
+        return;
+    }
     mc_error err;
     mc_status s = mc_sampler_layout_groups(sizes, count, layout, &err);
     assert(!s); /* d_outer + dim_u <= MC_MAX_DIM_OUTER + MC_MAX_DIM_U < MC_SAMPLER_MAX_DIM */
@@ -168,7 +172,7 @@ void mc_plan_layout(const mc_integrand *ig, int outer_dims, int inner_dims,
 mc_status mc_plan_check_layout(const mc_plan *plan, const mc_sampler_layout *layout, char *why,
                                size_t why_size)
 {
-    if (!plan->sampler)
+    if (!plan->sampler || layout->d == 0)
         return MC_OK;
     mc_sampler *s;
     mc_error err = {0};
@@ -182,7 +186,7 @@ mc_status mc_plan_check_layout(const mc_plan *plan, const mc_sampler_layout *lay
 mc_sampler *mc_run_sampler(mc_run *run, const mc_plan *plan, int slot,
                            const mc_sampler_layout *layout, uint64_t n)
 {
-    if (!plan->sampler)
+    if (!plan->sampler || layout->d == 0)
         return NULL;
     assert(slot >= 0 && slot < MC_SCRATCH_SAMPLERS);
     mc_sampler **s = &run->scratch->samplers[slot];

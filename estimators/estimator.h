@@ -151,7 +151,8 @@ mc_plan *mc_plan_alloc_sampled(size_t size, const char *canonical, const mc_esti
  * (mc_pixel_layout; time, the one single block, comes last); with an outer
  * stage the inner numbers are one group, the technique's block (light[3] or
  * brdf[2] for a pixel), without one they are in pairs too (an analytic
- * integrand's dimensions). */
+ * integrand's dimensions). A row of no numbers gives the empty layout (d 0),
+ * which needs no sampler. */
 void mc_plan_layout(const mc_integrand *ig, int outer_dims, int inner_dims,
                     mc_sampler_layout *layout);
 /* For bind: MC_OK when plan's sampler fits layout, else MC_EUSAGE and the
@@ -159,8 +160,8 @@ void mc_plan_layout(const mc_integrand *ig, int outer_dims, int inner_dims,
 mc_status mc_plan_check_layout(const mc_plan *plan, const mc_sampler_layout *layout, char *why,
                                size_t why_size);
 /* The sampler of slot (< MC_SCRATCH_SAMPLERS) for layout, freshly randomized
- * from run->rng for n points; NULL under independent, where the estimator
- * draws from run->rng itself (mc_run_fill). */
+ * from run->rng for n points; NULL under independent or for the empty layout,
+ * where the estimator draws from run->rng itself (mc_run_fill). */
 mc_sampler *mc_run_sampler(mc_run *run, const mc_plan *plan, int slot,
                            const mc_sampler_layout *layout, uint64_t n);
 
