@@ -34,6 +34,16 @@ exr_dep = dependency('OpenEXR', version: '>=3.1', required: true,
 zlib_dep = dependency('zlib', required: true,
   not_found_message: 'zlib is required for .ply.gz meshes (Debian: apt-get install zlib1g-dev)')
 
+# MPI (Open MPI on Debian): bench/harness/mpi.c, compiled only when found;
+# without it mcvar runs in one process and mpi.h's stubs say so.
+mpi_dep = dependency('mpi', language: 'c', required: get_option('mpi'),
+  not_found_message: 'MPI not found (Debian: apt-get install openmpi-bin libopenmpi-dev), or -Dmpi=disabled')
+mpi_deps = []
+if mpi_dep.found()
+  add_project_arguments('-DMC_HAVE_MPI', language: 'c')
+  mpi_deps = [mpi_dep, dependency('threads')]
+endif
+
 lib_sources = []
 inc = include_directories('.')
 
@@ -43,12 +53,15 @@ subdir('scenes')
 subdir('estimators')
 subdir('reports')
 lib_sources += files('bench/harness/driver.c', 'bench/harness/image.c', 'bench/cli/cli.c')
+if mpi_dep.found()
+  lib_sources += files('bench/harness/mpi.c')
+endif
 
 mcvar_lib = static_library('mcvar', lib_sources,
   include_directories: inc,
-  dependencies: [m_dep, gsl_dep, omp_dep, embree_dep, exr_dep, png_dep, zlib_dep])
+  dependencies: [m_dep, gsl_dep, omp_dep, embree_dep, exr_dep, png_dep, zlib_dep] + mpi_deps)
 mcvar_dep = declare_dependency(link_with: mcvar_lib, include_directories: inc,
-  dependencies: [m_dep, gsl_dep, omp_dep, embree_dep, exr_dep, png_dep, zlib_dep])
+  dependencies: [m_dep, gsl_dep, omp_dep, embree_dep, exr_dep, png_dep, zlib_dep] + mpi_deps)
 
 subdir('bench')
 subdir('tests')
@@ -56,5 +69,6 @@ install_man('docs/mcvar.1')
 
 summary({
   'OpenMP': omp_dep.found(),
+  'MPI': mpi_dep.found(),
   'gnuplot (plots)': find_program('gnuplot', required: false).found(),
 }, section: 'mcvar')

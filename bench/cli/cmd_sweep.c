@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include "bench/harness/driver.h"
+#include "bench/harness/mpi.h"
 #include "bench/cli/cli.h"
 #include "core/file.h"
 #include "estimators/estimators.h"
@@ -291,6 +292,67 @@ static char *join_command_line(int argc, char **argv)
     return mc_strbuf_take(&sb);
 }
 
+/* The finished cells: each goes to rows[] and the journal (flushed), and the
+ * progress line moves on. */
+typedef struct sweep_progress {
+    mc_row *rows;
+    FILE *journal;
+    size_t total, to_run, ran;
+    bool progress;
+    struct timespec start;
+} sweep_progress;
+
+static void record_row(sweep_progress *done, size_t c, mc_row *row)
+{
+    done->rows[c] = *row;
+    mc_csv_write_row(done->journal, row);
+    fflush(done->journal);
+    done->ran++;
+    if (done->progress) {
+        struct timespec now;
+        clock_gettime(CLOCK_MONOTONIC, &now);
+        double elapsed = (double)(now.tv_sec - done->start.tv_sec) +
+                         1e-9 * (double)(now.tv_nsec - done->start.tv_nsec);
+        double eta = elapsed / (double)done->ran * (double)(done->to_run - done->ran);
+        fprintf(stderr, "\rmcvar sweep: %zu/%zu cells, ETA %.0f s   ",
+                done->total - done->to_run + done->ran, done->total, eta);
+    }
+}
+
+/* The cells the mpi.h way: the workers' rows come back to record_row here. */
+typedef struct sweep_mpi_row {
+    sweep_progress *done;
+    const size_t *index; /* the mpi cell's index into rows[] */
+} sweep_mpi_row;
+
+static void record_mpi_row(void *ctx, size_t cell, mc_row *row)
+{
+    sweep_mpi_row *m = ctx;
+    record_row(m->done, m->index[cell], row);
+}
+
+static void run_cells_mpi(const sweep_args *a, mc_integrand *const *igs,
+                          mc_estimator *const *ests, const sweep_pair *pairs, sweep_progress *done)
+{
+    mc_mpi_cell *cells = calloc(done->total, sizeof *cells);
+    size_t *index = calloc(done->total, sizeof *index), count = 0;
+    for (size_t c = 0; c < done->total; c++)
+        if (!done->rows[c].integrand) {
+            const sweep_pair *p = &pairs[c / a->n_ns];
+            cells[count] = (mc_mpi_cell){p->integrand, p->estimator, a->ns[c % a->n_ns], p->plan};
+            index[count++] = c;
+        }
+    mc_mpi_sweep job = {.integrand_specs = a->integrands, .integrands = igs,
+                        .n_integrands = a->n_integrands, .estimator_specs = a->estimators,
+                        .estimators = ests, .n_estimators = a->n_estimators,
+                        .replicates = a->replicates, .seed = a->seed, .threads = a->threads,
+                        .command = "mcvar sweep"};
+    sweep_mpi_row ctx = {done, index};
+    mc_mpi_run_cells(&job, cells, count, record_mpi_row, &ctx);
+    free(cells);
+    free(index);
+}
+
 static int run_sweep(int argc, char **argv, const sweep_args *a, bool resuming)
 {
     mc_error err = {{0}};
@@ -375,10 +437,9 @@ static int run_sweep(int argc, char **argv, const sweep_args *a, bool resuming)
 
     size_t total = n_pairs * a->n_ns;
     rows = calloc(total, sizeof *rows);
-    bool progress = isatty(2);
     struct timespec start;
     clock_gettime(CLOCK_MONOTONIC, &start);
-    size_t ran = 0, to_run = total;
+    size_t to_run = total;
     for (size_t c = 0; c < total; c++) {
         const sweep_pair *p = &pairs[c / a->n_ns];
         uint64_t n = a->ns[c % a->n_ns];
@@ -391,32 +452,28 @@ static int run_sweep(int argc, char **argv, const sweep_args *a, bool resuming)
                 break;
             }
     }
-    for (size_t c = 0; c < total; c++) {
-        if (rows[c].integrand)
-            continue;
-        const sweep_pair *p = &pairs[c / a->n_ns];
-        mc_cell_options opt = {.n = a->ns[c % a->n_ns], .replicates = a->replicates,
-                               .seed = a->seed, .threads = a->threads};
-        status = mc_run_cell(igs[p->integrand], ests[p->estimator], p->plan, &opt, &rows[c],
-                             &err);
-        if (status) {
-            fprintf(stderr, "mcvar sweep: %s\n", err.msg);
-            goto cleanup;
-        }
-        mc_csv_write_row(journal, &rows[c]);
-        fflush(journal);
-        ran++;
-        if (progress) {
-            struct timespec now;
-            clock_gettime(CLOCK_MONOTONIC, &now);
-            double elapsed = (double)(now.tv_sec - start.tv_sec) +
-                             1e-9 * (double)(now.tv_nsec - start.tv_nsec);
-            double eta = elapsed / (double)ran * (double)(to_run - ran);
-            fprintf(stderr, "\rmcvar sweep: %zu/%zu cells, ETA %.0f s   ", total - to_run + ran,
-                    total, eta);
+    sweep_progress finished = {.rows = rows, .journal = journal, .total = total, .to_run = to_run,
+                          .progress = isatty(2), .start = start};
+    if (mc_mpi_size() > 1) {
+        run_cells_mpi(a, igs, ests, pairs, &finished);
+    } else {
+        for (size_t c = 0; c < total; c++) {
+            if (rows[c].integrand)
+                continue;
+            const sweep_pair *p = &pairs[c / a->n_ns];
+            mc_cell_options opt = {.n = a->ns[c % a->n_ns], .replicates = a->replicates,
+                                   .seed = a->seed, .threads = a->threads};
+            mc_row row;
+            status = mc_run_cell(igs[p->integrand], ests[p->estimator], p->plan, &opt, &row,
+                                 &err);
+            if (status) {
+                fprintf(stderr, "mcvar sweep: %s\n", err.msg);
+                goto cleanup;
+            }
+            record_row(&finished, c, &row);
         }
     }
-    if (progress)
+    if (finished.progress)
         fprintf(stderr, "\n");
     n_rows = total;
     status = mc_csv_write(csv_path, rows, n_rows, &err);

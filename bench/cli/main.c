@@ -16,6 +16,7 @@
 #endif
 
 #include "bench/cli/commands.h"
+#include "bench/harness/mpi.h"
 #include "integrands/pixel/scenes_dir.h"
 
 /* MC_HAVE_MPI: defined by a build with MPI; absent, mcvar runs in one process. */
@@ -127,7 +128,7 @@ static const mc_cli_command *find_command(const char *name)
     return NULL;
 }
 
-int main(int argc, char **argv)
+static int run(int argc, char **argv)
 {
     if (argc < 2) {
         print_usage(stderr);
@@ -158,4 +159,17 @@ int main(int argc, char **argv)
         return MC_EIO;
     }
     return cmd->run(argc - 1, argv + 1);
+}
+
+/* Under mpirun or srun, rank 0 runs the command and the other ranks serve the
+ * cells and tiles it hands out (bench/harness/mpi.h). */
+int main(int argc, char **argv)
+{
+    if (mc_mpi_start(&argc, &argv) > 0) {
+        mc_error err;
+        if (set_scene_dirs(&err))
+            return MC_EIO;
+        return mc_mpi_serve();
+    }
+    return mc_mpi_stop(run(argc, argv));
 }

@@ -25,6 +25,7 @@
 #endif
 
 #include "bench/harness/driver.h"
+#include "bench/harness/mpi.h"
 #include "core/stats.h"
 #include "integrands/pixel/pixel.h"
 
@@ -145,6 +146,7 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
         mc_estimator_free(est);
         return s;
     }
+    mc_mpi_render_begin(opt);
     r->width = ps->scene.xres;
     r->height = ps->scene.yres;
     r->dim = mc_integrand_dim(ig);
@@ -180,7 +182,7 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
             double c0 = mc_thread_cpu_seconds();
 #pragma omp for schedule(dynamic, 1) nowait
             for (long long t = 0; t < tiles; t++) {
-                if (!mine_ok)
+                if (!mine_ok || mc_mpi_tile_owner(t) != mc_mpi_rank())
                     continue;
                 int x0 = (int)(t % tiles_x) * TILE, y0 = (int)(t / tiles_x) * TILE;
                 for (int y = y0; y < y0 + TILE && y < r->height; y++)
@@ -217,6 +219,10 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
         mc_error_set(err, MC_EIO, "out of memory for a %d x %d image", r->width, r->height);
         mc_render_result_free(r);
         return MC_EIO;
+    }
+    if ((s = mc_mpi_gather_image(r, TILE, &total, &cpu, err))) {
+        mc_render_result_free(r);
+        return s;
     }
     r->counters = total;
     r->cpu_seconds = cpu;
