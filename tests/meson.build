@@ -10,6 +10,11 @@ csv_untimed = executable('csv_untimed', 'csv_untimed.c', dependencies: mcvar_dep
 test('cli', find_program('test_cli.sh'), args: [mcvar_exe, csv_untimed,
   meson.project_source_root() / 'README.md', meson.project_source_root() / 'docs/mcvar.1'], timeout: 300)
 test('resume', find_program('test_resume.sh'), args: [mcvar_exe, csv_untimed], timeout: 600)
+# Under mpirun: the bytes of one process at P = 1, 2, 3 (needs -Dmpi, found).
+if mpi_dep.found()
+  test('mpi', find_program('test_mpi.sh'), args: [mcvar_exe, csv_untimed,
+    find_program('mpirun').full_path()], timeout: 600)
+endif
 subdir('fuzz')
 test('samplers', executable('test_samplers', 'test_samplers.c', dependencies: mcvar_dep),
   timeout: 300)

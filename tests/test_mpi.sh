@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# test_mpi.sh: a sweep or a render under mpirun writes the bytes of a
+# one-process run. Cells and pixels are seeded by their own keys, so the rank
+# that runs one cannot change it: sweep.csv (timing columns zeroed) is the same
+# without MPI and at P = 1, 2 and 3 on the quick suite plus a pixel cell; the
+# EXR of a render and of a reference at P = 2 equal the one-process files byte
+# for byte. A worker rank SIGKILLed mid-sweep (mpirun then ends every rank)
+# leaves a journal that `mcvar sweep --resume` finishes to the same sweep.csv;
+# a bad spec under P = 3 exits 2 with one message (rank 0's) and no folder.
+# Ranks are oversubscribed on this machine and started without ssh.
+# Usage: test_mpi.sh MCVAR CSV_UNTIMED MPIRUN
+set -u
+mcvar=$1 untimed=$2 mpirun=$3
+case "${LD_PRELOAD:-}" in
+*vgpreload*)
+  # Under valgrind (.ci/run traces children) every rank and mpirun itself
+  # would be checked, Open MPI's own allocations included; the code the
+  # ranks run is the one-process code the other tests check.
+  echo "skip: under valgrind"
+  exit 77
+  ;;
+esac
+export OMPI_MCA_plm=isolated OMPI_MCA_btl_vader_single_copy_mechanism=none
+export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_mpi_yield_when_idle=1
+# Open MPI keeps some of its start-up allocations to the end of the process.
+export LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$(dirname "$0")/lsan_mpi.supp"
+run() { "$mpirun" --oversubscribe --allow-run-as-root -n "$@"; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+passed=0 failed=0
+ok() { echo "ok   $*"; passed=$((passed + 1)); }
+bad() { echo "FAIL $*"; failed=$((failed + 1)); }
+
+# the quick suite (mc_suite_quick, integrands/registry.c) at its n, and a pixel
+sweep=(-i poly:k=2 -i genz-gaussian:d=2 -i disk -i separable -i phong -i broad-narrow
+  -i occluders -i pixel:scene=cornell-direct,x=20,y=20 -n 64,256,1024 -t 1)
+"$mcvar" sweep "${sweep[@]}" -o "$tmp/alone" >/dev/null 2>&1 || bad "the sweep without MPI failed"
+"$untimed" "$tmp/alone/sweep.csv" >"$tmp/alone.txt"
+echo "# $(date +%T) sweeps"
+for p in 1 2 3; do
+  if run "$p" "$mcvar" sweep "${sweep[@]}" -o "$tmp/p$p" >/dev/null 2>"$tmp/err" &&
+    cmp -s "$tmp/alone.txt" <("$untimed" "$tmp/p$p/sweep.csv"); then
+    ok "sweep at P = $p: sweep.csv identical ($(($(wc -l <"$tmp/alone.txt") - 1)) cells)"
+  else
+    bad "sweep at P = $p: $(cat "$tmp/err")"
+  fi
+done
+echo "# $(date +%T) renders"
+"$mcvar" render cornell-direct --spp 8 -m 2 -t 1 -o "$tmp/render-alone" >/dev/null 2>&1
+"$mcvar" reference cornell-direct --spp 8 -m 2 -t 1 -o "$tmp/ref-alone.exr" >/dev/null 2>&1
+if run 2 "$mcvar" render cornell-direct --spp 8 -m 2 -t 1 -o "$tmp/render-p2" >/dev/null 2>"$tmp/err" &&
+  cmp -s "$tmp/render-alone/cornell-direct.exr" "$tmp/render-p2/cornell-direct.exr"; then
+  ok "render at P = 2: EXR identical"
+else
+  bad "render at P = 2: $(cat "$tmp/err")"
+fi
+if run 2 "$mcvar" reference cornell-direct --spp 8 -m 2 -t 1 -o "$tmp/ref-p2.exr" >/dev/null 2>"$tmp/err" &&
+  cmp -s "$tmp/ref-alone.exr" "$tmp/ref-p2.exr"; then
+  ok "reference at P = 2: EXR identical"
+else
+  bad "reference at P = 2: $(cat "$tmp/err")"
+fi
+
+echo "# $(date +%T) kills"
+# Kill rank 1 (found by its OMPI_COMM_WORLD_RANK) a while into a sweep.
+args=(-i poly:k=2 -i genz-gaussian:d=2 -i occluders -i phong -n 64..16384 -m 48 -s 11 -t 1)
+"$mcvar" sweep "${args[@]}" -o "$tmp/full" >/dev/null 2>&1 || bad "the uninterrupted sweep failed"
+"$untimed" "$tmp/full/sweep.csv" >"$tmp/full.txt"
+for resume in alone mpi; do
+  dir=$tmp/killed-$resume
+  "$mpirun" --oversubscribe --allow-run-as-root -n 2 "$mcvar" sweep "${args[@]}" -o "$dir" \
+    >/dev/null 2>&1 &
+  launcher=$!
+  worker=
+  for _ in $(seq 1 200); do
+    for pid in $(pgrep -P "$launcher"); do
+      tr '\0' '\n' <"/proc/$pid/environ" 2>/dev/null | grep -qx OMPI_COMM_WORLD_RANK=1 && worker=$pid
+    done
+    [ -n "$worker" ] && break
+    sleep 0.01
+  done
+  echo "# $(date +%T) rank 1 is $worker"
+  # a moment within the cells: once 20 rows are in the journal
+  for _ in $(seq 1 2000); do
+    [ -f "$dir/sweep.journal" ] && [ "$(wc -l <"$dir/sweep.journal")" -gt 20 ] && break
+    sleep 0.005
+  done
+  [ -n "$worker" ] && kill -KILL "$worker"
+  wait "$launcher" 2>/dev/null
+  killed_rc=$?
+  if [ -e "$dir/sweep.csv" ] || [ -z "$worker" ]; then
+    bad "kill ($resume): the sweep ended before rank 1 was killed (rc $killed_rc)"
+    continue
+  fi
+  journaled=$(($(wc -l <"$dir/sweep.journal") - 1))
+  if [ "$resume" = alone ]; then
+    "$mcvar" sweep --resume "$dir" >/dev/null 2>"$tmp/err"
+  else
+    run 3 "$mcvar" sweep --resume "$dir" >/dev/null 2>"$tmp/err"
+  fi
+  rc=$?
+  if [ "$rc" = 0 ] && cmp -s "$tmp/full.txt" <("$untimed" "$dir/sweep.csv"); then
+    ok "rank 1 SIGKILLed ($journaled cells journaled, mpirun exit $killed_rc), resumed $resume: identical"
+  else
+    bad "rank 1 SIGKILLed, resumed $resume: rc $rc: $(cat "$tmp/err")"
+  fi
+done
+
+run 3 "$mcvar" sweep -i no-such-integrand -o "$tmp/badspec" >/dev/null 2>"$tmp/err"
+rc=$?
+messages=$(grep -c '^mcvar' "$tmp/err")
+if [ "$rc" = 2 ] && [ "$messages" = 1 ] && [ ! -e "$tmp/badspec" ]; then
+  ok "bad spec at P = 3: exit 2, one message: $(grep '^mcvar' "$tmp/err")"
+else
+  bad "bad spec at P = 3: rc $rc, $messages messages: $(cat "$tmp/err")"
+fi
+echo "$passed passed, $failed failed"
+[ "$failed" = 0 ]
