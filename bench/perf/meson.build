@@ -11,3 +11,7 @@ benchmark('samplers', executable('bench_samplers', 'bench_samplers.c', dependenc
 benchmark('peers', executable('bench_peers', 'bench_peers.c', dependencies: mcvar_dep),
   timeout: 1800)
 benchmark('tail-keeper', executable('bench_tail', 'bench_tail.c', dependencies: mcvar_dep))
+if mpi_dep.found()
+  benchmark('mpi-scaling', find_program('mpi_scaling.sh'),
+    args: [mcvar_exe, find_program('mpirun').full_path()], timeout: 7200)
+endif
