@@ -22,8 +22,10 @@ case "${LD_PRELOAD:-}" in
 esac
 export OMPI_MCA_plm=isolated OMPI_MCA_btl_vader_single_copy_mechanism=none
 export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_mpi_yield_when_idle=1
-# Open MPI keeps some of its start-up allocations to the end of the process.
-export LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$(dirname "$0")/lsan_mpi.supp"
+# Under ASan, no leak check: Open MPI keeps start-up allocations of its
+# plugins to the end, where LeakSanitizer can no longer name the plugin to
+# suppress it; the one-process runs of the other tests are leak-checked.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 run() { "$mpirun" --oversubscribe --allow-run-as-root -n "$@"; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -79,7 +81,6 @@ for resume in alone mpi; do
     [ -n "$worker" ] && break
     sleep 0.01
   done
-  echo "# $(date +%T) rank 1 is $worker"
   # a moment within the cells: once 20 rows are in the journal
   for _ in $(seq 1 2000); do
     [ -f "$dir/sweep.journal" ] && [ "$(wc -l <"$dir/sweep.journal")" -gt 20 ] && break
