@@ -6,7 +6,8 @@
 # EXR of a render and of a reference at P = 2 equal the one-process files byte
 # for byte. A worker rank SIGKILLed mid-sweep (mpirun then ends every rank)
 # leaves a journal that `mcvar sweep --resume` finishes to the same sweep.csv;
-# a bad spec under P = 3 exits 2 with one message (rank 0's) and no folder.
+# a bad spec under P = 3 exits 2 with one message (rank 0's) and no folder;
+# a worker out of memory ends the run with exit 3, naming the rank and cell.
 # Ranks are oversubscribed on this machine and started without ssh.
 # Usage: test_mpi.sh MCVAR CSV_UNTIMED MPIRUN
 set -u
@@ -106,6 +107,25 @@ for resume in alone mpi; do
     bad "rank 1 SIGKILLed, resumed $resume: rc $rc: $(cat "$tmp/err")"
   fi
 done
+
+# A worker out of memory (a 700 MB address space on rank 1 alone, the
+# multiple-program form of mpirun; the one cell goes to the worker first):
+# exit 3, a message naming rank 1 and the cell, the journal kept. ASan
+# reserves more address space than that, so a sanitized build skips it.
+if ldd "$mcvar" | grep -q libasan; then
+  echo "skip a worker out of memory: ASan needs more address space"
+else
+  "$mpirun" --oversubscribe --allow-run-as-root -n 1 "$mcvar" sweep -i poly:k=2 -e uniform -n 16 \
+    -m 100000000 -t 1 -o "$tmp/oom" : -n 1 sh -c "ulimit -v 700000; exec '$mcvar' sweep" \
+    >/dev/null 2>"$tmp/err"
+  rc=$?
+  if [ "$rc" = 3 ] && grep -q '^mcvar sweep: rank 1 failed on cell poly:k=2, uniform, n = 16: ' "$tmp/err" &&
+    [ -f "$tmp/oom/sweep.journal" ] && [ ! -e "$tmp/oom/sweep.csv" ]; then
+    ok "a worker out of memory: exit 3: $(grep '^mcvar' "$tmp/err")"
+  else
+    bad "a worker out of memory: rc $rc: $(cat "$tmp/err")"
+  fi
+fi
 
 run 3 "$mcvar" sweep -i no-such-integrand -o "$tmp/badspec" >/dev/null 2>"$tmp/err"
 rc=$?
