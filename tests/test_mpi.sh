@@ -49,16 +49,19 @@ for p in 1 2 3; do
   fi
 done
 echo "# $(date +%T) renders"
-"$mcvar" render cornell-direct --spp 8 -m 2 -t 1 -o "$tmp/render-alone" >/dev/null 2>&1
-"$mcvar" reference cornell-direct --spp 8 -m 2 -t 1 -o "$tmp/ref-alone.exr" >/dev/null 2>&1
-if run 2 "$mcvar" render cornell-direct --spp 8 -m 2 -t 1 -o "$tmp/render-p2" >/dev/null 2>"$tmp/err" &&
-  cmp -s "$tmp/render-alone/cornell-direct.exr" "$tmp/render-p2/cornell-direct.exr"; then
+# The same -o each time, moved away after: the EXR records its command line.
+"$mcvar" render cornell-direct --spp 8 -m 2 -t 1 -o "$tmp/render" >/dev/null 2>&1
+mv "$tmp/render" "$tmp/render-alone"
+"$mcvar" reference cornell-direct --spp 8 -m 2 -t 1 -o "$tmp/ref.exr" >/dev/null 2>&1
+mv "$tmp/ref.exr" "$tmp/ref-alone.exr"
+if run 2 "$mcvar" render cornell-direct --spp 8 -m 2 -t 1 -o "$tmp/render" >/dev/null 2>"$tmp/err" &&
+  cmp -s "$tmp/render-alone/cornell-direct.exr" "$tmp/render/cornell-direct.exr"; then
   ok "render at P = 2: EXR identical"
 else
   bad "render at P = 2: $(cat "$tmp/err")"
 fi
-if run 2 "$mcvar" reference cornell-direct --spp 8 -m 2 -t 1 -o "$tmp/ref-p2.exr" >/dev/null 2>"$tmp/err" &&
-  cmp -s "$tmp/ref-alone.exr" "$tmp/ref-p2.exr"; then
+if run 2 "$mcvar" reference cornell-direct --spp 8 -m 2 -t 1 -o "$tmp/ref.exr" >/dev/null 2>"$tmp/err" &&
+  cmp -s "$tmp/ref-alone.exr" "$tmp/ref.exr"; then
   ok "reference at P = 2: EXR identical"
 else
   bad "reference at P = 2: $(cat "$tmp/err")"
