@@ -527,7 +527,8 @@ static int run_sweep(int argc, char **argv, const sweep_args *a, bool resuming)
     journal = NULL;
     remove(journal_path);
     remove(args_path);
-    printf("wrote %s (%zu cells), %s/report.md, %s/plots/\n", csv_path, n_rows, a->dir, a->dir);
+    printf("wrote %s (%zu cells), %s/report.md, %s/summary.csv, %s/plots/\n", csv_path, n_rows,
+           a->dir, a->dir, a->dir);
 
 cleanup:
     interrupted_dir_set = 0;
