@@ -8,6 +8,7 @@
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 /* Whether the test runs under valgrind (CI's memcheck stage), where the slow
  * tests scale down; the header comes with Debian's valgrind package. */
@@ -72,6 +73,21 @@ static inline long check_scaled(long count, long min)
 {
     long k = count / check_scale();
     return k > min ? k : min;
+}
+
+/* The warnings of a scene load (the user data of an mc_warning_fn,
+ * check_collect_warning): how many, and their text, one a line. */
+typedef struct check_warnings {
+    int count;
+    char text[8192];
+} check_warnings;
+
+static inline void check_collect_warning(void *user, const char *message)
+{
+    check_warnings *w = user;
+    w->count++;
+    size_t n = strlen(w->text);
+    snprintf(w->text + n, sizeof w->text - n, "%s\n", message);
 }
 
 #endif

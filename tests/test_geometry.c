@@ -584,19 +584,6 @@ static void test_ply_malformed(void)
 
 /* ---------------------------------------------------------------- through the parser */
 
-typedef struct warnings {
-    int count;
-    char text[8192];
-} warnings;
-
-static void collect(void *user, const char *message)
-{
-    warnings *w = user;
-    w->count++;
-    size_t n = strlen(w->text);
-    snprintf(w->text + n, sizeof w->text - n, "%s\n", message);
-}
-
 static void test_scenes(void)
 {
     char dir[] = "/tmp/mcvar-geometry-XXXXXX";
@@ -613,13 +600,13 @@ static void test_scenes(void)
     fclose(f);
     mc_scene sc;
     mc_error err = {{0}};
-    warnings w = {0};
+    check_warnings w = {0};
     mc_status s = mc_scene_load_string(
         "t.pbrt",
         "WorldBegin\nTranslate 0 0 1\nShape \"plymesh\" \"string filename\" \"mesh.ply\"\n"
         "Shape \"loopsubdiv\" \"integer levels\" 2 \"point3 P\" [ 1 1 1 1 -1 -1 -1 1 -1 -1 -1 1 ]\n"
         "  \"integer indices\" [ 0 1 2 0 3 1 0 2 3 1 3 2 ]\n",
-        dir, &sc, collect, &w, &err);
+        dir, &sc, check_collect_warning, &w, &err);
     bool ok =
         s == MC_OK && sc.n_shapes == 2 && !strcmp(sc.shapes[0].source, "plymesh") &&
         sc.shapes[0].n_triangles == 3 && sc.shapes[0].n0 && sc.shapes[0].uv &&
@@ -634,7 +621,7 @@ static void test_scenes(void)
     /* a missing PLY file is an error at its name; a malformed one at its own line */
     s = mc_scene_load_string("t.pbrt",
                              "WorldBegin\nShape \"plymesh\" \"string filename\" \"no.ply\"\n", dir,
-                             &sc, collect, &w, &err);
+                             &sc, check_collect_warning, &w, &err);
     check(s == MC_EUSAGE && !strncmp(err.msg, "t.pbrt:2:35: cannot open", 24),
           "a missing PLY file: %s", err.msg);
     mc_scene_free(&sc);
@@ -643,7 +630,7 @@ static void test_scenes(void)
     fclose(f);
     s = mc_scene_load_string("t.pbrt",
                              "WorldBegin\nShape \"plymesh\" \"string filename\" \"mesh.ply\"\n",
-                             dir, &sc, collect, &w, &err);
+                             dir, &sc, check_collect_warning, &w, &err);
     char want[512];
     snprintf(want, sizeof want,
              "%s:3: element 'vertex': 'x' is not a count (read by Shape "
@@ -655,7 +642,7 @@ static void test_scenes(void)
         "t.pbrt",
         "WorldBegin\nShape \"loopsubdiv\" \"point3 P\" [ 0 0 0 1 0 0 0 1 0 0 0 1 ]\n"
         "  \"integer indices\" [ 0 1 2 0 1 3 ]\n",
-        NULL, &sc, collect, &w, &err);
+        NULL, &sc, check_collect_warning, &w, &err);
     check(s == MC_EUSAGE && strstr(err.msg, "t.pbrt:2:1: Shape \"loopsubdiv\": triangles 1 and 2"),
           "an inconsistently oriented loopsubdiv mesh: %s", err.msg);
     mc_scene_free(&sc);
@@ -751,8 +738,8 @@ static int test_killeroos(const char *root)
     for (int i = 0; i < 3; i++) {
         snprintf(path, sizeof path, "%s/%s", dir, names[i]);
         mc_scene sc;
-        warnings w = {0};
-        mc_status s = mc_scene_load_file(path, &sc, collect, &w, &err);
+        check_warnings w = {0};
+        mc_status s = mc_scene_load_file(path, &sc, check_collect_warning, &w, &err);
         size_t subdivided = 0, plys = 0;
         for (size_t k = 0; s == MC_OK && k < sc.n_shapes; k++) {
             const mc_shape *sh = &sc.shapes[k];

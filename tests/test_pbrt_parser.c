@@ -30,32 +30,18 @@
 #include "integrands/pixel/transform.h"
 #include "tests/check.h"
 
-/* Warnings seen during one load. */
-typedef struct warnings {
-    int count;
-    char text[8192];
-} warnings;
-
-static void collect(void *user, const char *message)
-{
-    warnings *w = user;
-    w->count++;
-    size_t n = strlen(w->text);
-    snprintf(w->text + n, sizeof w->text - n, "%s\n", message);
-}
-
 static const char *head = "LookAt 0 0 5  0 0 0  0 1 0\n"
                           "Camera \"perspective\"\n"
                           "Film \"rgb\" \"integer xresolution\" 16 \"integer yresolution\" 16\n";
 
 /* Load head + WorldBegin + world under the name "t". */
-static mc_status load_world(const char *world, mc_scene *sc, warnings *w, mc_error *err)
+static mc_status load_world(const char *world, mc_scene *sc, check_warnings *w, mc_error *err)
 {
     char text[16384];
     snprintf(text, sizeof text, "%sWorldBegin\n%s", head, world);
     if (w)
         memset(w, 0, sizeof *w);
-    return mc_scene_load_string("t", text, NULL, sc, w ? collect : NULL, w, err);
+    return mc_scene_load_string("t", text, NULL, sc, w ? check_collect_warning : NULL, w, err);
 }
 
 static bool near(double a, double b) { return fabs(a - b) <= 1e-12 * (1 + fabs(b)); }
@@ -178,7 +164,7 @@ static void test_parameter_forms(void)
 {
     mc_scene sc;
     mc_error err = {{0}};
-    warnings w;
+    check_warnings w;
     /* every way pbrt writes a value, comments anywhere, escapes in strings */
     mc_status s = load_world(
         "# a comment\n"
@@ -231,7 +217,7 @@ static void test_graphics_state(void)
 {
     mc_scene sc;
     mc_error err = {{0}};
-    warnings w;
+    check_warnings w;
     /* AttributeEnd restores material, transform, area light and orientation */
     mc_status s = load_world(
         "Material \"diffuse\" \"rgb reflectance\" [ 0.1 0.2 0.3 ]\n"
@@ -374,7 +360,7 @@ static void test_options(void)
 {
     mc_scene sc;
     mc_error err = {{0}};
-    warnings w;
+    check_warnings w;
     mc_status s = mc_scene_load_string("d", "WorldBegin\n", NULL, &sc, NULL, NULL, &err);
     check(s == MC_OK && sc.xres == 1280 && sc.yres == 720 && sc.pixel_samples == 16 &&
               sc.filter.kind == MC_FILTER_BOX && near(sc.filter.radius[0], 0.5) &&
@@ -416,7 +402,7 @@ static void test_options(void)
         "Camera \"perspective\" \"float fov\" 30 \"float lensradius\" 0.1 \"float focaldistance\" 4\n"
         "Integrator \"path\" \"integer maxdepth\" 5\nColorSpace \"rec2020\"\n"
         "Option \"bool disablepixeljitter\" true\nWorldBegin\n",
-        NULL, &sc2, collect, &w, &err);
+        NULL, &sc2, check_collect_warning, &w, &err);
     check(s == MC_OK && sc2.pixel_samples == 15 && sc2.xres == 40 && sc2.yres == 30 &&
               near(sc2.camera.fov_deg, 30) && near(sc2.camera.lens_radius, 0.1) &&
               near(sc2.camera.focal_distance, 4),
@@ -444,7 +430,7 @@ static void test_materials(void)
 
     mc_scene sc;
     mc_error err = {{0}};
-    warnings w;
+    check_warnings w;
     mc_status s = load_world(
         "Material \"conductor\" \"rgb reflectance\" [ 0.9 0.8 0.7 ] \"float roughness\" 0.05\n"
         "Shape \"sphere\"\n"
@@ -686,8 +672,8 @@ static int test_bad_scene_files(const char *dir)
         free(text);
         mc_scene sc;
         mc_error err = {{0}};
-        warnings w = {0};
-        mc_status s = mc_scene_load_file(path, &sc, collect, &w, &err);
+        check_warnings w = {0};
+        mc_status s = mc_scene_load_file(path, &sc, check_collect_warning, &w, &err);
         check(line > 0 && s == MC_EUSAGE && at_position(err.msg, path, line, col),
               "bad_scenes/%s at %d:%d: %s", names[i], line, col, err.msg);
         mc_scene_free(&sc);
@@ -752,8 +738,8 @@ static void test_builtins(void)
     for (size_t i = 0; i < sizeof expect / sizeof *expect; i++) {
         mc_scene sc;
         mc_error err = {{0}};
-        warnings w = {0};
-        mc_status s = mc_scene_load(expect[i].name, &sc, collect, &w, &err);
+        check_warnings w = {0};
+        mc_status s = mc_scene_load(expect[i].name, &sc, check_collect_warning, &w, &err);
         check(s == MC_OK && !strcmp(sc.name, expect[i].name) && sc.n_shapes == expect[i].shapes &&
                   sc.n_area_lights == expect[i].area && sc.n_point_lights == expect[i].point &&
                   sc.n_materials == expect[i].materials && sc.xres == expect[i].xres &&
