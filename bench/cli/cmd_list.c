@@ -42,20 +42,32 @@ static mc_integrand **build_defaults(FILE *out, size_t *count)
     return igs;
 }
 
+/* Whether estimator type t with its defaults applies to ig: 1 it does, 0 it
+ * does not (why says why, and *error is set when binding failed rather than
+ * declined), -1 it cannot be built at all. */
+static int applies(const mc_estimator_type *t, const mc_integrand *ig, char *why,
+                   size_t why_size, bool *error)
+{
+    mc_estimator *est;
+    mc_error err;
+    if (mc_estimator_create(t->name, &est, &err))
+        return -1;
+    mc_plan *plan = NULL;
+    *error = mc_estimator_bind(est, ig, &plan, why, why_size) != MC_OK;
+    int yes = plan != NULL;
+    mc_estimator_free_plan(plan);
+    mc_estimator_free(est);
+    return yes;
+}
+
 static void applicable_list(FILE *out, const mc_integrand *ig)
 {
     fprintf(out, "    estimators:");
     for (const mc_estimator_type *const *t = mc_estimator_types; *t; t++) {
-        mc_estimator *est;
-        mc_error err;
-        if (mc_estimator_create((*t)->name, &est, &err))
-            continue;
-        mc_plan *plan = NULL;
         char why[256];
-        if (!mc_estimator_bind(est, ig, &plan, why, sizeof why) && plan)
+        bool error;
+        if (applies(*t, ig, why, sizeof why, &error) == 1)
             fprintf(out, " %s", (*t)->name);
-        mc_estimator_free_plan(plan);
-        mc_estimator_free(est);
     }
     fprintf(out, "\n");
 }
@@ -98,19 +110,15 @@ static void list_matrix(FILE *out)
             continue;
         fprintf(out, "  %-20s", mc_integrand_types[i]->name);
         for (const mc_estimator_type *const *t = mc_estimator_types; *t; t++) {
-            mc_estimator *est;
-            mc_error err;
-            if (mc_estimator_create((*t)->name, &est, &err))
-                continue;
-            mc_plan *plan = NULL;
             char why[256];
-            mc_status s = mc_estimator_bind(est, igs[i], &plan, why, sizeof why);
-            fprintf(out, " %-11s", plan ? "yes" : "-");
-            if (!plan)
+            bool error;
+            int yes = applies(*t, igs[i], why, sizeof why, &error);
+            if (yes < 0)
+                continue;
+            fprintf(out, " %-11s", yes ? "yes" : "-");
+            if (!yes)
                 mc_strbuf_printf(&reasons, "  %s on %s: %s%s\n", (*t)->name,
-                                 mc_integrand_types[i]->name, s ? "error: " : "", why);
-            mc_estimator_free_plan(plan);
-            mc_estimator_free(est);
+                                 mc_integrand_types[i]->name, error ? "error: " : "", why);
         }
         fprintf(out, "\n");
     }
