@@ -286,24 +286,30 @@ mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_
     return MC_OK;
 }
 
+mc_status mc_bind_or_explain(const mc_estimator *est, const mc_integrand *ig, const char *what,
+                             mc_plan **plan, mc_error *err)
+{
+    char why[512] = "";
+    mc_status s = mc_estimator_bind(est, ig, plan, why, sizeof why);
+    if (s)
+        return mc_error_set(err, s, "%s", why);
+    if (!*plan)
+        return mc_error_set(err, MC_EUSAGE, "estimator '%s' does not apply to '%s': %s",
+                            est->canonical, what, why);
+    return MC_OK;
+}
+
 mc_status mc_run_cell_specs(const char *integrand_spec, const char *estimator_spec,
                             const mc_cell_options *opt, mc_row *row, mc_error *err)
 {
     mc_integrand *ig = NULL;
     mc_estimator *est = NULL;
     mc_plan *plan = NULL;
-    char why[512];
     mc_status s = mc_integrand_create(integrand_spec, &ig, err);
     if (!s)
         s = mc_estimator_create(estimator_spec, &est, err);
-    if (!s) {
-        s = mc_estimator_bind(est, ig, &plan, why, sizeof why);
-        if (s)
-            mc_error_set(err, s, "%s", why);
-        else if (!plan)
-            s = mc_error_set(err, MC_EUSAGE, "estimator '%s' does not apply to '%s': %s",
-                             est->canonical, ig->canonical, why);
-    }
+    if (!s)
+        s = mc_bind_or_explain(est, ig, ig->canonical, &plan, err);
     if (!s)
         s = mc_run_cell(ig, est, plan, opt, row, err);
     mc_estimator_free_plan(plan);

@@ -31,6 +31,11 @@ int mc_cell_threads(const mc_cell_options *opt);
 mc_status mc_run_cell(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
                       const mc_cell_options *opt, mc_row *row, mc_error *err);
 
+/* Bind est to ig; a pair that does not apply is a usage error naming it as
+ * `what` (the integrand's canonical spec, or the image it stands for). */
+mc_status mc_bind_or_explain(const mc_estimator *est, const mc_integrand *ig, const char *what,
+                             mc_plan **plan, mc_error *err);
+
 /* The same from spec strings: builds, binds, runs and frees. A pair that does not
  * apply is a usage error whose message says why. */
 mc_status mc_run_cell_specs(const char *integrand_spec, const char *estimator_spec,

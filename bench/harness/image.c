@@ -104,13 +104,7 @@ static mc_status image_integrand(const mc_render_options *opt, const mc_pixel_sc
     mc_strbuf_free(&sb);
     if (s)
         return s;
-    char why[512] = "";
-    s = mc_estimator_bind(est, *ig, plan, why, sizeof why);
-    if (!s && !*plan)
-        s = mc_error_set(err, MC_EUSAGE, "estimator '%s' does not apply to %s: %s",
-                         est->canonical, (*ig)->canonical, why);
-    else if (s)
-        mc_error_set(err, s, "%s", why);
+    s = mc_bind_or_explain(est, *ig, opt->scene, plan, err);
     if (!s && (*plan)->sampler && opt->spp > MC_SAMPLER_MAX_N) {
         s = mc_error_set(err, MC_EUSAGE, "estimator '%s': a sampler takes at most 2^32 samples",
                          est->canonical);
