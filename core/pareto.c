@@ -23,15 +23,15 @@
 bool mc_tail_init(mc_tail *t, size_t capacity)
 {
     *t = (mc_tail){.capacity = capacity, .floor = -INFINITY};
-    t->heap = malloc(2 * (capacity ? capacity : 1) * sizeof *t->heap);
-    return t->heap != NULL;
+    t->values = malloc(2 * (capacity ? capacity : 1) * sizeof *t->values);
+    return t->values != NULL;
 }
 
 void mc_tail_free(mc_tail *t)
 {
     if (!t)
         return;
-    free(t->heap);
+    free(t->values);
     *t = (mc_tail){0};
 }
 
@@ -76,11 +76,11 @@ static void compact(mc_tail *t)
 {
     if (t->count <= t->capacity)
         return;
-    select_largest(t->heap, t->count, t->capacity);
+    select_largest(t->values, t->count, t->capacity);
     t->count = t->capacity;
     double smallest = INFINITY;
     for (size_t i = 0; i < t->count; i++)
-        smallest = fmin(smallest, t->heap[i]);
+        smallest = fmin(smallest, t->values[i]);
     t->floor = t->capacity ? smallest : INFINITY;
 }
 
@@ -88,7 +88,7 @@ static void keep(mc_tail *t, double a)
 {
     if (!(a > t->floor) || !(a < INFINITY))
         return;
-    t->heap[t->count++] = a;
+    t->values[t->count++] = a;
     if (t->count == 2 * t->capacity || t->capacity == 0)
         compact(t);
 }
@@ -130,7 +130,7 @@ void mc_tail_add_values(mc_tail *t, const double *values, size_t count)
 void mc_tail_merge(mc_tail *to, const mc_tail *from)
 {
     for (size_t i = 0; i < from->count; i++)
-        keep(to, from->heap[i]);
+        keep(to, from->values[i]);
     to->seen += from->seen;
 }
 
@@ -143,8 +143,8 @@ static int by_value(const void *a, const void *b)
 const double *mc_tail_sort(mc_tail *t)
 {
     compact(t);
-    qsort(t->heap, t->count, sizeof *t->heap, by_value);
-    return t->heap;
+    qsort(t->values, t->count, sizeof *t->values, by_value);
+    return t->values;
 }
 
 size_t mc_pareto_tail_length(uint64_t samples)

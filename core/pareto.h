@@ -24,7 +24,7 @@
  * a sort) whenever it fills, so that a value costs one comparison and an
  * insertion O(1) amortized. */
 typedef struct mc_tail {
-    double *heap;  /* the candidates, count of them, in no order */
+    double *values; /* the candidates, count of them, in no order */
     size_t capacity, count;
     double floor;  /* no value at or below it can be among the largest */
     uint64_t seen; /* values offered (finite or not) */
@@ -39,7 +39,7 @@ void mc_tail_add_values(mc_tail *t, const double *values, size_t count);
 /* to <- the largest to->capacity of both (a multiset, so the result does not
  * depend on the order of merges); seen adds up. */
 void mc_tail_merge(mc_tail *to, const mc_tail *from);
-/* The kept values in increasing order (destroys the heap order of t). */
+/* The kept values in increasing order (after cutting them back to capacity). */
 const double *mc_tail_sort(mc_tail *t);
 
 /* PSIS's tail length for S draws, ceil(min(S / 5, 3 sqrt(S))), capped at
