@@ -3,8 +3,9 @@
  * (mc_run_cell: seeding, batches, indirect calls, the tail keeper, the row), beside
  * (a) a hand-written loop with the same generator and the integrand inlined,
  * which computes the same estimate, and (b) GSL's gsl_monte_plain_integrate on
- * the same integrand. Prints both ratios; targets: harness / inline <= 1.25,
- * GSL / harness >= 5. One thread, the best of several repetitions. */
+ * the same integrand. Prints both ratios; targets: harness / inline <= 1.15,
+ * GSL / harness >= 5. Then stratified's fixed cost per estimate (target <= 100
+ * ns). One thread, thread CPU time, the best of several repetitions. */
 #include <math.h>
 #include <stdio.h>
 #include <time.h>
