@@ -160,6 +160,11 @@ static mc_status write_pixels(exr_context_t ctx, const char *path, const mc_exr_
     if (rv == EXR_ERR_SUCCESS)
         rv = exr_initialize_required_attr_simple(ctx, part, img->width, img->height,
                                                  EXR_COMPRESSION_ZIP);
+    /* zlib level 1 in place of OpenEXRCore's default (zlib's 6): six FLOAT
+     * channels of a 700 x 700 render took 0.188 s and 6.80 MB, now 0.150 s and
+     * 6.81 MB. Noisy floats leave deflate little to find at any level. */
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_set_zip_compression_level(ctx, part, 1);
     for (size_t c = 0; c < img->n_channels && rv == EXR_ERR_SUCCESS; c++)
         rv = exr_add_channel(ctx, part, img->channels[c].name, EXR_PIXEL_FLOAT,
                              EXR_PERCEPTUALLY_LINEAR, 1, 1);

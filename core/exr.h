@@ -1,6 +1,7 @@
 /* exr.h: OpenEXR images of FLOAT channels, through OpenEXR's C API
- * (OpenEXRCore, <openexr.h>): scanline files, ZIP compression (lossless, so a
- * file reads back bit for bit), one planar float array per channel.
+ * (OpenEXRCore, <openexr.h>): scanline files, ZIP compression at zlib level 1
+ * (lossless, so a file reads back bit for bit), one planar float array per
+ * channel.
  *
  * Writing goes through a temporary file in the same folder and a rename
  * (core/file.h, mc_atomic_open), so a reader never sees a partial image.

@@ -54,12 +54,71 @@ static int by_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-double mc_sorted_quantile(double *v, size_t n, double p)
+static void swap_doubles(double *a, double *b)
 {
+    double t = *a;
+    *a = *b;
+    *b = t;
+}
+
+/* Reorder v[0..n) (n >= 1, no NaN) so that v[k] holds the value a sort would
+ * put there, and return it. Hoare's FIND (Hoare, "Algorithm 65: Find", 1961):
+ * partition around the median of the first, middle and last values and keep
+ * the side that holds k. Inputs that defeat the median of three (an organ
+ * pipe, say) would make that quadratic, so once a round budget of
+ * 2 log2(n) + 4 is spent the rest of the range is sorted instead, as in
+ * Musser's introselect ("Introspective sorting and selection algorithms",
+ * 1997). */
+static double select_kth(double *v, size_t n, size_t k)
+{
+    ptrdiff_t lo = 0, hi = (ptrdiff_t)n - 1, want = (ptrdiff_t)k;
+    int budget = 4;
+    for (size_t m = n; m > 1; m >>= 1)
+        budget += 2;
+    while (hi > lo) {
+        if (budget-- == 0) {
+            qsort(v + lo, (size_t)(hi - lo + 1), sizeof *v, by_double);
+            break;
+        }
+        ptrdiff_t mid = lo + (hi - lo) / 2;
+        if (v[mid] < v[lo])
+            swap_doubles(&v[mid], &v[lo]);
+        if (v[hi] < v[lo])
+            swap_doubles(&v[hi], &v[lo]);
+        if (v[hi] < v[mid])
+            swap_doubles(&v[hi], &v[mid]);
+        double pivot = v[mid];
+        /* afterwards v[lo..j] <= pivot <= v[i..hi], and what lies between equals pivot */
+        ptrdiff_t i = lo, j = hi;
+        while (i <= j) {
+            while (v[i] < pivot)
+                i++;
+            while (pivot < v[j])
+                j--;
+            if (i <= j)
+                swap_doubles(&v[i++], &v[j--]);
+        }
+        if (want <= j)
+            hi = j;
+        else if (want >= i)
+            lo = i;
+        else
+            break;
+    }
+    return v[want];
+}
+
+double mc_select_quantile(double *v, size_t n, double p)
+{
+    /* the NaNs go last, as a sort that orders them above every number would put them */
+    size_t numbers = 0;
+    for (size_t i = 0; i < n; i++)
+        if (!isnan(v[i]))
+            swap_doubles(&v[numbers++], &v[i]);
     if (n == 0)
         return NAN;
-    qsort(v, n, sizeof *v, by_double);
-    return v[(size_t)floor(p * (double)(n - 1))];
+    size_t k = (size_t)floor(p * (double)(n - 1));
+    return k < numbers ? select_kth(v, numbers, k) : NAN;
 }
 
 void mc_bootstrap_variance_interval(const double *y, size_t m, double alpha, size_t b,

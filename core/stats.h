@@ -6,8 +6,9 @@
  *   n = na + nb, delta = mean_b - mean_a,
  *   mean = mean_a + delta * nb / n,  M2 = M2a + M2b + delta^2 na nb / n.
  * It never forms sum(x^2) - n mean^2, which cancels catastrophically when the
- * spread is small beside the mean (tests/test_core.c shows both). Quantiles come
- * from GSL's cumulative distribution functions, not from hand-written code. */
+ * spread is small beside the mean (tests/test_core.c shows both). The
+ * distributions' quantiles come from GSL's cumulative distribution functions,
+ * not from hand-written code; a sample's quantile is a selection (stats.c). */
 #ifndef MC_STATS_H
 #define MC_STATS_H
 
@@ -44,9 +45,12 @@ double mc_student_t_two_sided(double t, double dof);
 double mc_fdist_upper(double x, double dof1, double dof2);
 double mc_binomial_upper(unsigned k, double p, unsigned n); /* P(X >= k) */
 
-/* Sort v[0..n) in place and return its p-quantile as the order statistic at
- * floor(p (n - 1)) (no interpolation); NaN when n = 0. */
-double mc_sorted_quantile(double *v, size_t n, double p);
+/* The p-quantile of v[0..n) as the order statistic at floor(p (n - 1)) (no
+ * interpolation): the value a sort of v would put at that index, NaNs ranked
+ * above every number; NaN when n = 0. It selects in O(n) expected time and
+ * reorders v in place without sorting it (ties equal under ==, so -0 and +0
+ * may trade places). */
+double mc_select_quantile(double *v, size_t n, double p);
 
 /* The per-test level that keeps the family-wise false-alarm rate at alpha over
  * m independent tests (Sidak 1967): 1 - (1 - alpha)^(1/m). */

@@ -37,6 +37,14 @@ mc_status mc_png_write_rgb8(const char *path, const unsigned char *rgb, int widt
         return mc_error_set(err, MC_EIO, "%s: cannot write the PNG image", path);
     }
     png_init_io(png, f);
+    /* zlib level 1 and the Up filter on every row, in place of level 6 and
+     * libpng's per-row filter search: on a 700 x 700 render at 4 spp the preview
+     * took 0.096 s and 947 KB, now 0.017 s and 730 KB (the variance map 0.071 s,
+     * 1018 KB -> 0.024 s, 922 KB); a 64 x 64 scene upscaled to 512 grew from
+     * 6 KB to 11 KB. Noise leaves deflate little to find at any level, and Up
+     * turns the repeated rows of an upscaled preview into zeros. */
+    png_set_compression_level(png, 1);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
     png_set_IHDR(png, info, (png_uint_32)width, (png_uint_32)height, 8, PNG_COLOR_TYPE_RGB,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     for (int y = 0; y < height; y++)

@@ -40,7 +40,7 @@ static double quantile_of(const double *v, size_t n, double p, bool absolute, bo
         if (isfinite(x) && (!positive || x > 0))
             keep[k++] = x;
     }
-    double q = mc_sorted_quantile(keep, k, p);
+    double q = mc_select_quantile(keep, k, p);
     free(keep);
     return q;
 }

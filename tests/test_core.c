@@ -216,9 +216,79 @@ static void test_quantiles(void)
     check(fabs(1 - pow(1 - sidak, 10) - 0.05) < 1e-12, "Sidak level over 10 tests: %.6g", sidak);
     /* order statistics at floor(p (n - 1)): 0.5 -> index 2, 0.99 -> index 3 of 5 */
     double v[5] = {3, 1, 5, 2, 4}, w[5] = {3, 1, 5, 2, 4};
-    double med = mc_sorted_quantile(v, 5, 0.5), p99 = mc_sorted_quantile(w, 5, 0.99);
-    check(med == 3 && p99 == 4 && isnan(mc_sorted_quantile(v, 0, 0.5)),
+    double med = mc_select_quantile(v, 5, 0.5), p99 = mc_select_quantile(w, 5, 0.99);
+    check(med == 3 && p99 == 4 && isnan(mc_select_quantile(v, 0, 0.5)),
           "sample quantiles: median %g (3), 0.99 %g (4), none of no values", med, p99);
+}
+
+/* The order a sort would give: numbers ascending, NaNs after them all. */
+static int by_value_nan_last(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    if (isnan(x) || isnan(y))
+        return isnan(x) - isnan(y);
+    return (x > y) - (x < y);
+}
+
+/* Fill v[0..n) with pattern number kind: uniform, few distinct values (ties),
+ * all equal, ascending, descending, an organ pipe (the input that defeats a
+ * median-of-three pivot), uniform with a NaN in four. */
+static void quantile_input(double *v, size_t n, int kind, mc_rng *r)
+{
+    for (size_t i = 0; i < n; i++) {
+        double u = mc_rng_double(r);
+        double x[] = {u, floor(4.0 * u), 1.0, (double)i, (double)(n - i),
+                      (double)(i < n / 2 ? i : n - i), u < 0.25 ? NAN : u};
+        v[i] = x[kind];
+    }
+}
+
+/* mc_select_quantile against qsort: for each n (1 and 2 among them), each
+ * input kind and each p (every index of the small arrays), the selected value
+ * is the one the sort puts at floor(p (n - 1)) (NaN where the sort has a NaN),
+ * and the array afterwards holds the same values as before. Deterministic. */
+static void test_select_quantile(void)
+{
+    const size_t sizes[] = {1, 2, 3, 5, 8, 33, 100, 1000, (size_t)check_scaled(20000, 2000)};
+    const double ps[] = {0.0, 0.01, 0.25, 0.5, 0.75, 0.99, 1.0};
+    enum { kinds = 7 };
+    size_t cases = 0, wrong = 0, not_permutation = 0;
+    mc_rng r;
+    mc_rng_seed(&r, 20261218);
+    for (size_t s = 0; s < sizeof sizes / sizeof *sizes; s++) {
+        size_t n = sizes[s], probes = n <= 8 ? n : sizeof ps / sizeof *ps;
+        double *in = malloc(n * sizeof *in), *sorted = malloc(n * sizeof *sorted),
+               *work = malloc(n * sizeof *work);
+        if (!in || !sorted || !work)
+            abort();
+        for (int kind = 0; kind < kinds; kind++) {
+            quantile_input(in, n, kind, &r);
+            memcpy(sorted, in, n * sizeof *in);
+            qsort(sorted, n, sizeof *sorted, by_value_nan_last);
+            for (size_t t = 0; t < probes; t++) {
+                double p = n <= 8 ? (n > 1 ? (double)t / (double)(n - 1) : 0.0) : ps[t];
+                double want = sorted[(size_t)floor(p * (double)(n - 1))];
+                memcpy(work, in, n * sizeof *in);
+                double got = mc_select_quantile(work, n, p);
+                cases++;
+                if (!(got == want || (isnan(got) && isnan(want))) && wrong++ < 5)
+                    printf("     n %zu kind %d p %g: selected %.17g, sorted %.17g\n", n, kind, p,
+                           got, want);
+                qsort(work, n, sizeof *work, by_value_nan_last);
+                size_t i = 0;
+                while (i < n && (work[i] == sorted[i] || (isnan(work[i]) && isnan(sorted[i]))))
+                    i++;
+                not_permutation += i < n;
+            }
+        }
+        free(in);
+        free(sorted);
+        free(work);
+    }
+    check(wrong == 0 && not_permutation == 0,
+          "selection = sort's order statistic in %zu cases (%zu wrong, %zu arrays not a "
+          "permutation of the input)",
+          cases - wrong, wrong, not_permutation);
 }
 
 static void test_files(void)
@@ -260,6 +330,7 @@ int main(void)
     test_cancellation();
     test_spec();
     test_quantiles();
+    test_select_quantile();
     test_files();
     return check_summary();
 }

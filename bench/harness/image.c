@@ -260,8 +260,8 @@ static void reference_errors(const mc_render_result *r, mc_render_extra *extra)
                 extra->relerr_nonfinite++;
         }
     extra->mrse_pbrt = sum_rse / (3.0 * (double)n);
-    extra->relerr_median = mc_sorted_quantile(rel, finite, 0.5);
-    extra->relerr_p99 = mc_sorted_quantile(rel, finite, 0.99);
+    extra->relerr_median = mc_select_quantile(rel, finite, 0.5);
+    extra->relerr_p99 = mc_select_quantile(rel, finite, 0.99);
     free(rel);
 }
 
