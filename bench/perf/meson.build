@@ -15,6 +15,7 @@ benchmark('peers', executable('bench_peers', 'bench_peers.c', dependencies: mcva
 benchmark('light-sampler', executable('bench_light_sampler', 'bench_light_sampler.c',
   dependencies: mcvar_dep), timeout: 600)
 benchmark('tail-keeper', executable('bench_tail', 'bench_tail.c', dependencies: mcvar_dep))
+benchmark('quantile', executable('bench_quantile', 'bench_quantile.c', dependencies: mcvar_dep))
 if mpi_dep.found()
   benchmark('mpi-scaling', find_program('mpi_scaling.sh'),
     args: [mcvar_exe, find_program('mpirun').full_path()], timeout: 7200)
