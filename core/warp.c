@@ -7,7 +7,10 @@
  * (cos theta)^(n+1), and Shirley's concentric disk (Shirley and Chiu 1997).
  * Edge handling follows pbrt-v4 util/sampling.h: 1 - cos(theta) is carried as
  * its own number (x below) so that narrow cones and sharp lobes keep their
- * precision, and square roots and arccosines are clamped.
+ * precision, and square roots and arccosines are clamped. Every sine and
+ * cosine of a sampled angle is mc_sincos_turns (core/trig.h) of the angle in
+ * turns (phi = 2 pi u1 is the turn u1): deterministic bits on every machine,
+ * within 1 ulp, cheaper than libm.
  *
  * Cap coordinate. For a direction at angle theta from its axis we use
  * x = 1 - cos(theta), computed as sin^2 / (1 + cos) when cos > 0 (no
@@ -17,6 +20,8 @@
 
 #include <math.h>
 #include <stdbool.h>
+
+#include "core/trig.h"
 
 static const double pi = 3.14159265358979323846;
 static const double two_pi = 6.28318530717958647693;
@@ -48,8 +53,8 @@ double mc_azimuth_turns(mc_vec3 w)
 static mc_vec3 from_cap(double x, double u1)
 {
     double sin_theta = mc_safe_sqrt(x * (2.0 - x));
-    double phi = two_pi * u1;
-    return mc_vec3_make(sin_theta * cos(phi), sin_theta * sin(phi), 1.0 - x);
+    mc_sincos phi = mc_sincos_turns(u1);
+    return mc_vec3_make(sin_theta * phi.c, sin_theta * phi.s, 1.0 - x);
 }
 
 void mc_onb_from_normal(mc_vec3 n, mc_vec3 *t, mc_vec3 *b)
@@ -85,9 +90,8 @@ mc_vec3 mc_from_axis(mc_vec3 world, mc_vec3 axis)
  * steradian is 1 / (pi^2 sin theta): correct, but it crowds the pole. */
 mc_vec3 mc_sample_hemisphere_naive(mc_vec2 u)
 {
-    double theta = pi_over_2 * u.x, phi = two_pi * u.y;
-    double s = sin(theta);
-    return mc_vec3_make(s * cos(phi), s * sin(phi), cos(theta));
+    mc_sincos theta = mc_sincos_turns(0.25 * u.x), phi = mc_sincos_turns(u.y);
+    return mc_vec3_make(theta.s * phi.c, theta.s * phi.s, theta.c);
 }
 
 double mc_hemisphere_naive_pdf(mc_vec3 w)
@@ -111,8 +115,8 @@ mc_vec3 mc_sample_hemisphere_uniform(mc_vec2 u)
 {
     double z = u.x;
     double r = mc_safe_sqrt((1.0 - z) * (1.0 + z));
-    double phi = two_pi * u.y;
-    return mc_vec3_make(r * cos(phi), r * sin(phi), z);
+    mc_sincos phi = mc_sincos_turns(u.y);
+    return mc_vec3_make(r * phi.c, r * phi.s, z);
 }
 
 double mc_hemisphere_uniform_pdf(mc_vec3 w) { return w.z >= -boundary_slack ? inv_two_pi : 0.0; }
@@ -194,8 +198,9 @@ mc_vec2 mc_invert_phong_lobe(mc_vec3 w, double n)
 /* Polar: the area element is r dr dphi, so r^2 = u0 is uniform. */
 mc_vec2 mc_sample_disk_polar(mc_vec2 u)
 {
-    double r = sqrt(u.x), phi = two_pi * u.y;
-    return (mc_vec2){r * cos(phi), r * sin(phi)};
+    double r = sqrt(u.x);
+    mc_sincos phi = mc_sincos_turns(u.y);
+    return (mc_vec2){r * phi.c, r * phi.s};
 }
 
 mc_vec2 mc_invert_disk_polar(mc_vec2 p)
@@ -212,15 +217,16 @@ mc_vec2 mc_sample_disk_concentric(mc_vec2 u)
     double ox = 2.0 * u.x - 1.0, oy = 2.0 * u.y - 1.0;
     if (ox == 0 && oy == 0)
         return (mc_vec2){0.0, 0.0};
-    double r, theta;
+    /* theta = pi/4 (oy/ox) is the turn (oy/ox)/8; in the top and bottom wedges
+     * theta = pi/2 - pi/4 (ox/oy), whose cos and sin are the sin and cos of
+     * the turn (ox/oy)/8 (both exact, so no rounding of pi/2 - t), and a
+     * turn in [-1/8, 1/8] needs no reduction */
     if (fabs(ox) > fabs(oy)) {
-        r = ox;
-        theta = pi_over_4 * (oy / ox);
-    } else {
-        r = oy;
-        theta = pi_over_2 - pi_over_4 * (ox / oy);
+        mc_sincos t = mc_sincos_turns_reduced(0.125 * (oy / ox));
+        return (mc_vec2){ox * t.c, ox * t.s};
     }
-    return (mc_vec2){r * cos(theta), r * sin(theta)};
+    mc_sincos t = mc_sincos_turns_reduced(0.125 * (ox / oy));
+    return (mc_vec2){oy * t.s, oy * t.c};
 }
 
 /* Inverse: the wedge is the quarter of the angle a = atan2(y, x); a negative r
@@ -336,8 +342,8 @@ mc_vec3 mc_sample_sphere(mc_vec2 u)
 {
     double z = 1.0 - 2.0 * u.x;
     double r = 2.0 * mc_safe_sqrt(u.x * (1.0 - u.x));
-    double phi = two_pi * u.y;
-    return mc_vec3_make(r * cos(phi), r * sin(phi), z);
+    mc_sincos phi = mc_sincos_turns(u.y);
+    return mc_vec3_make(r * phi.c, r * phi.s, z);
 }
 
 double mc_sphere_pdf(void) { return inv_four_pi; }

@@ -10,7 +10,17 @@
  *   orders of magnitude (printed, and asserted to be off by > 1e-3).
  * - Specs: the grammar, canonical reals, and errors that name key and column.
  * - Files: the one whole-number rule (digits only, 2^64 - 1 at most) and the
- *   whole-file reader's NUL offset and its LINE:COL. */
+ *   whole-file reader's NUL offset and its LINE:COL.
+ * - sin and cos in turns (core/trig.h) within 1 ulp of sinl and cosl (x87
+ *   long double, 11 more bits, so the reference's own error is below 0.002
+ *   ulp): over 2^20 + 1 points of u in [0, 1] (the warps' azimuths) and of
+ *   r in [-1/8, 1/8] (the concentric disk's turns), and 2^16 r of every
+ *   magnitude down to 2^-60; sin^2 + cos^2 within 2^-51 of 1; exact at
+ *   multiples of a quarter turn, with +0 for the zeros. The reference reduces
+ *   u = k/4 + r exactly in long double and uses sin(2 pi u) = +-sin or
+ *   +-cos(2 pi r). Where long double is no wider than double (valgrind
+ *   emulates x87 in double) only the exact cases are checked. */
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -21,6 +31,7 @@
 #include "core/rng.h"
 #include "core/spec.h"
 #include "core/stats.h"
+#include "core/trig.h"
 #include "tests/check.h"
 
 static void test_reference_outputs(void)
@@ -254,6 +265,107 @@ static void test_files(void)
           err.msg);
 }
 
+/* The largest errors seen, in ulps of the reference, and of sin^2 + cos^2 - 1. */
+typedef struct trig_errors {
+    double sin_ulps, cos_ulps, norm;
+    double sin_at, cos_at;
+} trig_errors;
+
+/* |got - ref| in units of the spacing of doubles at ref (2^-1074 below the
+ * normal range). */
+static double ulps(double got, long double ref)
+{
+    double a = fabs((double)ref);
+    int e = 0;
+    frexp(a, &e);
+    long double ulp = a < DBL_MIN ? 0x1p-1074L : ldexpl(1.0L, e - 53);
+    return (double)(fabsl((long double)got - ref) / ulp);
+}
+
+static const long double two_pi_l = 6.283185307179586476925286766559005768L;
+
+/* sin(2 pi u) and cos(2 pi u) in long double: u = k/4 + r exactly, then the
+ * quadrant k mod 4 of (sinl, cosl)(2 pi r). */
+static void reference_turns(double u, long double *s, long double *c)
+{
+    long double t = 4.0L * u, k = nearbyintl(t), r = (t - k) / 4.0L;
+    long double sr = sinl(two_pi_l * r), cr = cosl(two_pi_l * r);
+    switch ((unsigned)(long long)k & 3u) {
+    case 0: *s = sr, *c = cr; break;
+    case 1: *s = cr, *c = -sr; break;
+    case 2: *s = -sr, *c = -cr; break;
+    default: *s = -cr, *c = sr; break;
+    }
+}
+
+static void record(trig_errors *e, double u, mc_sincos got)
+{
+    long double s, c;
+    reference_turns(u, &s, &c);
+    double es = ulps(got.s, s), ec = ulps(got.c, c);
+    double norm = (double)fabsl((long double)got.s * got.s + (long double)got.c * got.c - 1.0L);
+    if (es > e->sin_ulps)
+        e->sin_ulps = es, e->sin_at = u;
+    if (ec > e->cos_ulps)
+        e->cos_ulps = ec, e->cos_at = u;
+    if (norm > e->norm)
+        e->norm = norm;
+}
+
+static void check_errors(const trig_errors *e, const char *what)
+{
+    check(e->sin_ulps <= 1.0 && e->cos_ulps <= 1.0 && e->norm <= 0x1p-51,
+          "%s: sin within %.3f ulp (at %a), cos within %.3f ulp (at %a), "
+          "|sin^2 + cos^2 - 1| <= %.2f 2^-53 (bounds 1 ulp, 4 2^-53)",
+          what, e->sin_ulps, e->sin_at, e->cos_ulps, e->cos_at, e->norm * 0x1p53);
+}
+
+static void test_trig(void)
+{
+    /* multiples of a quarter turn: exact, zeros +0 */
+    const double quarter[][3] = {{0.0, 0, 1}, {0.25, 1, 0}, {0.5, 0, -1}, {0.75, -1, 0}, {1.0, 0, 1}};
+    for (int i = 0; i < 5; i++) {
+        mc_sincos t = mc_sincos_turns(quarter[i][0]);
+        check(t.s == quarter[i][1] && t.c == quarter[i][2] &&
+                  (t.s != 0 || !signbit(t.s)) && (t.c != 0 || !signbit(t.c)),
+              "turn %g: sin %a, cos %a, exact", quarter[i][0], t.s, t.c);
+    }
+    mc_sincos eighth = mc_sincos_turns(0.125), minus = mc_sincos_turns_reduced(-0.125);
+    check(fabs(eighth.s - M_SQRT1_2) <= 0x1p-53 && fabs(eighth.c - M_SQRT1_2) <= 0x1p-53 &&
+              minus.s == -eighth.s && minus.c == eighth.c,
+          "1/8 turn: sin %a, cos %a within 1 ulp of sqrt(1/2) %a; -1/8 its mirror", eighth.s,
+          eighth.c, M_SQRT1_2);
+
+    volatile long double one = 1.0L;
+    if (one + 0x1p-60L == one) {
+        printf("note: long double is no wider than double here: no ulp reference\n");
+        return;
+    }
+    trig_errors grid = {0}, reduced = {0}, small = {0};
+    long n = check_scaled(1L << 20, 1L << 14);
+    for (long i = 0; i <= n; i++) {
+        double u = (double)i / (double)n;
+        record(&grid, u, mc_sincos_turns(u));
+        double r = 0.25 * u - 0.125;
+        record(&reduced, r, mc_sincos_turns_reduced(r));
+    }
+    const double edges[] = {0x1p-1074, 0x1p-60, 0.125, 0.375, 0.625, 0.875, 0x1.fffffffffffffp-1};
+    for (int i = 0; i < 7; i++)
+        record(&grid, edges[i], mc_sincos_turns(edges[i]));
+    check_errors(&grid, "2^20 + 1 turns u in [0, 1] and edges (2^-1074, 1 - 2^-53, odd 1/8s)");
+    check_errors(&reduced, "2^20 + 1 reduced turns r in [-1/8, 1/8]");
+    mc_rng rng;
+    mc_rng_seed(&rng, 20260613);
+    long m = check_scaled(1L << 16, 1L << 10);
+    for (long i = 0; i < m; i++) {
+        double r = ldexp(mc_rng_double(&rng), -(int)(mc_rng_next(&rng) % 58) - 3);
+        r = mc_rng_next(&rng) & 1 ? -r : r;
+        record(&small, r, mc_sincos_turns(r));
+        record(&small, r, mc_sincos_turns_reduced(r));
+    }
+    check_errors(&small, "2^16 random r of magnitude 2^-60 to 1/8, both entries");
+}
+
 int main(void)
 {
     test_reference_outputs();
@@ -261,5 +373,6 @@ int main(void)
     test_spec();
     test_quantiles();
     test_files();
+    test_trig();
     return check_summary();
 }
