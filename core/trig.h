@@ -6,11 +6,14 @@
  * of the chain is what a sample waits for.
  *
  * Accuracy: within 1 ulp of sin(2 pi u) and cos(2 pi u) of the exact real u
- * (tests/test_core.c measures it against long double over a dense grid), and
- * sin^2 + cos^2 within 2 ulps of 1. Plain double arithmetic, no fused
- * multiply-add, so the bits are the same under any compiler that keeps ISO
- * C's evaluation (FLT_EVAL_METHOD 0, no contraction: -std=c17 without
- * -ffast-math) on any machine.
+ * (tests/test_core.c measures it against long double over dense grids: at
+ * most 0.76 ulp, from the sine kernel near an eighth of a turn; the cosine
+ * kernel 0.54), and sin^2 + cos^2 within 2^-51 of 1. Plain double
+ * arithmetic with no fused multiply-add, so the bits are the same on any
+ * machine under a compiler that keeps ISO C's evaluation: FLT_EVAL_METHOD 0
+ * (SSE2 on x86-64) and no contraction into FMA (GCC contracts only in GNU
+ * modes or with -ffp-contract=fast; the project builds -std=c17 without
+ * -mfma or -ffast-math).
  *
  * The method is the exact reduction of a sinPi-type function (IEEE 754-2008,
  * clause 9.2, recommends sinPi and cosPi): the argument is already a fraction

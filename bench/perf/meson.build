@@ -2,6 +2,7 @@ benchmark('uniform-overhead', executable('bench_uniform', 'bench_uniform.c', dep
   timeout: 300)
 benchmark('rng-choice', executable('bench_rng', 'bench_rng.c', dependencies: mcvar_dep))
 benchmark('disk-sampling', executable('bench_disk', 'bench_disk.c', dependencies: mcvar_dep))
+benchmark('trig', executable('bench_trig', 'bench_trig.c', dependencies: mcvar_dep))
 benchmark('replay', executable('bench_replay', 'bench_replay.c', dependencies: mcvar_dep),
   args: [meson.project_source_root()], timeout: 1200)
 benchmark('effect-cost', find_program('effect_cost.sh'), args: [mcvar_exe], timeout: 300)
