@@ -260,24 +260,35 @@ static mc_status mis_bind(const mc_estimator *est, const mc_integrand *ig, mc_pl
 
 /* Add to sums[k] the sum over count samples of technique slot i of
  * w_i f / p_i, the samples' x, pdf and f already in the scratch buffers; ctx
- * is NULL or the context. */
+ * is NULL or the context. The other techniques' densities are asked for only
+ * when some sample of the batch adds anything: a sample the technique could
+ * not make (p_i = 0) or with f = 0 in every value adds 0 whatever its weight,
+ * and a pdf only reads x (none counts anything). */
 static void weighted_sum(const mis_plan *pl, const mc_integrand *ig, const void *ctx, int i,
                          const size_t *n_i, size_t count, double (*pdfs)[MC_BATCH], mc_run *run,
                          double *sums)
 {
     mc_scratch *s = run->scratch;
     size_t nv = (size_t)ig->n_values;
-    for (int k = 0; k < pl->count; k++)
-        if (k != i)
-            ig->techniques[pl->technique[k]].pdf(ig, ctx, s->x, count, pdfs[k], &run->counters);
+    bool adds[MC_BATCH], any = false;
     for (size_t j = 0; j < count; j++) {
-        double p_i = s->pdf[j];
         const double *f = s->f + j * nv;
         bool zero = true;
         for (size_t v = 0; v < nv; v++)
             zero = zero && f[v] == 0.0;
-        if (!(p_i > 0) || zero)
-            continue; /* no 0/0: a sample the technique could not make is 0 */
+        adds[j] = s->pdf[j] > 0 && !zero; /* no 0/0: a sample the technique could not make is 0 */
+        any = any || adds[j];
+    }
+    if (!any)
+        return;
+    for (int k = 0; k < pl->count; k++)
+        if (k != i)
+            ig->techniques[pl->technique[k]].pdf(ig, ctx, s->x, count, pdfs[k], &run->counters);
+    for (size_t j = 0; j < count; j++) {
+        if (!adds[j])
+            continue;
+        double p_i = s->pdf[j];
+        const double *f = s->f + j * nv;
         double q[MC_MAX_TECHNIQUES];
         for (int k = 0; k < pl->count; k++)
             q[k] = (double)n_i[k] * (k == i ? p_i : pdfs[k][j]);

@@ -27,7 +27,10 @@ static const double pi = 3.14159265358979323846;
 static const double inv_pi = 0.31830988618379067154;
 static const double inv_two_pi = 0.15915494309189533577;
 
-enum { X_DIR = 0, X_POINT = 3, X_EMITTER = 6, X_COS_LIGHT = 7 };
+/* x: the direction, the emitter point y, its emitter (-1: none), the cosine
+ * at y (-n . dir), and the emitter's normal n at y (mc_emitter_normal, made
+ * once with the point: the contribution and the shadow ray's offset read it). */
+enum { X_DIR = 0, X_POINT = 3, X_EMITTER = 6, X_COS_LIGHT = 7, X_NORMAL = 8 };
 /* The parts of f's support that a technique may miss (mc_technique.misses). */
 enum { SUPPORT_EMITTERS = 1u, SUPPORT_SKY = 2u, SUPPORT_DARK_SKY = 4u };
 static const char *const support_part_names[] = {
@@ -92,20 +95,29 @@ static void mark_none(double *x, mc_vec3 dir)
     x[X_POINT] = x[X_POINT + 1] = x[X_POINT + 2] = 0.0;
     x[X_EMITTER] = -1.0;
     x[X_COS_LIGHT] = 0.0;
+    x[X_NORMAL] = x[X_NORMAL + 1] = x[X_NORMAL + 2] = 0.0;
 }
 
-static void set_point(double *x, mc_vec3 dir, mc_vec3 y, int emitter, double cos_light)
+/* x of a point y on an emitter (or far along dir for the environment, whose
+ * normal is not used: 0) with the emitter's normal nl at y. */
+static void set_point(double *x, mc_vec3 dir, mc_vec3 y, int emitter, double cos_light,
+                      mc_vec3 nl)
 {
     x[X_DIR] = dir.x, x[X_DIR + 1] = dir.y, x[X_DIR + 2] = dir.z;
     x[X_POINT] = y.x, x[X_POINT + 1] = y.y, x[X_POINT + 2] = y.z;
     x[X_EMITTER] = emitter;
     x[X_COS_LIGHT] = cos_light;
+    x[X_NORMAL] = nl.x, x[X_NORMAL + 1] = nl.y, x[X_NORMAL + 2] = nl.z;
 }
 
 static mc_vec3 x_dir(const double *x) { return mc_vec3_make(x[X_DIR], x[X_DIR + 1], x[X_DIR + 2]); }
 static mc_vec3 x_point(const double *x)
 {
     return mc_vec3_make(x[X_POINT], x[X_POINT + 1], x[X_POINT + 2]);
+}
+static mc_vec3 x_normal(const double *x)
+{
+    return mc_vec3_make(x[X_NORMAL], x[X_NORMAL + 1], x[X_NORMAL + 2]);
 }
 
 /* The radiance of the environment toward -dir: the map's (environment.h) or
@@ -135,13 +147,15 @@ static void trace_direction(const pixel_data *d, const mc_pixel_ctx *c, mc_vec3 
         (counters->rays_brdf++, !mc_rt_intersect_at(&ps->rt, true, mc_pixel_origin(c, dir), dir,
                                                     INFINITY, c->time, &hit))) {
         if (ps->scene.has_environment)
-            set_point(x, dir, mc_vec3_add(c->p, mc_vec3_scale(dir, ps->far)), ENVIRONMENT, 1.0);
+            set_point(x, dir, mc_vec3_add(c->p, mc_vec3_scale(dir, ps->far)), ENVIRONMENT, 1.0,
+                      mc_vec3_make(0, 0, 0));
         else
             mark_none(x, dir);
         return;
     }
-    int e = mc_lights_emitter_of(&d->ps->lights, hit.shape, hit.prim);
-    set_point(x, dir, hit.p, e, -mc_vec3_dot(hit.n, dir));
+    int e = mc_lights_emitter_of(&ps->lights, hit.shape, hit.prim);
+    set_point(x, dir, hit.p, e, -mc_vec3_dot(hit.n, dir),
+              e >= 0 ? mc_emitter_normal(&ps->lights.emitters[e], hit.p) : mc_vec3_make(0, 0, 0));
 }
 
 /* ---- the outer stage ------------------------------------------------------- */
@@ -252,8 +266,7 @@ static bool contribution(const pixel_data *d, const mc_pixel_ctx *c, const doubl
                 e->radius * e->radius)
             return false;
     }
-    mc_vec3 wl = mc_vec3_neg(wi);
-    if (!e->twosided && mc_vec3_dot(mc_emitter_normal(e, y), wl) <= 0)
+    if (!e->twosided && mc_vec3_dot(x_normal(x), mc_vec3_neg(wi)) <= 0)
         return false;
     mc_brdf_eval(&c->mat, c->ns, c->wo, wi, f);
     bool nonzero = false;
@@ -265,8 +278,7 @@ static bool contribution(const pixel_data *d, const mc_pixel_ctx *c, const doubl
 }
 
 /* The shadow ray from the shading point to the emitter point of x. */
-static void shadow_segment(const pixel_data *d, const mc_pixel_ctx *c, const double *x,
-                           float org[3], float target[3])
+static void shadow_segment(const mc_pixel_ctx *c, const double *x, float org[3], float target[3])
 {
     mc_vec3 y = x_point(x);
     memcpy(org, mc_pixel_origin(c, x_dir(x)), 3 * sizeof(float));
@@ -274,8 +286,7 @@ static void shadow_segment(const pixel_data *d, const mc_pixel_ctx *c, const dou
         target[0] = (float)y.x, target[1] = (float)y.y, target[2] = (float)y.z;
         return;
     }
-    const mc_emitter *e = &d->ps->lights.emitters[(int)x[X_EMITTER]];
-    mc_vec3 nl = mc_emitter_normal(e, y);
+    mc_vec3 nl = x_normal(x);
     if (mc_vec3_dot(nl, mc_vec3_sub(c->p, y)) < 0)
         nl = mc_vec3_neg(nl);
     mc_rt_offset(y, nl, target);
@@ -297,7 +308,7 @@ static double visibility(const pixel_data *d, const mc_pixel_ctx *c, const doubl
     if (!shadow_needed(d, c, x))
         return 1.0;
     float org[3], target[3];
-    shadow_segment(d, c, x, org, target);
+    shadow_segment(c, x, org, target);
     counters->rays_shadow++;
     return mc_rt_occluded_at(&d->ps->rt, org, target, c->time) ? 0.0 : 1.0;
 }
@@ -328,7 +339,7 @@ static void pixel_eval(const mc_integrand *ig, const void *ctx, const double *x,
         for (size_t i = start; i < start + m; i++) {
             const double *xi = x + i * MC_PIXEL_DIM_X;
             if (contribution(d, c, xi, f + 3 * i) && shadow_needed(d, c, xi)) {
-                shadow_segment(d, c, xi, segments[rays].org, segments[rays].target);
+                shadow_segment(c, xi, segments[rays].org, segments[rays].target);
                 segments[rays].time = c->time;
                 which[rays++] = i;
             }
@@ -501,16 +512,27 @@ static void light_sample_any(const mc_integrand *ig, const void *ctx, const doub
         }
         const mc_emitter *e = &d->ps->lights.emitters[ei];
         mc_vec2 uv = {ui[1], ui[2]};
-        mc_vec3 y, wi;
         if (solid_angle && e->kind == MC_SHAPE_SPHERE) {
+            mc_vec3 y;
             double p;
-            wi = mc_emitter_sample_cone(e, c->p, uv, &y, &p);
+            mc_vec3 wi = mc_emitter_sample_cone(e, c->p, uv, &y, &p);
+            mc_vec3 nl = mc_emitter_normal(e, y);
+            set_point(xi, wi, y, (int)ei, -mc_vec3_dot(nl, wi), nl);
+            pdf[i] = emitter_density(d, c, xi, pmf, solid_angle);
         } else {
-            y = mc_emitter_sample_area(e, uv);
-            wi = mc_vec3_normalize(mc_vec3_sub(y, c->p));
+            /* emitter_density's area branch, with the distance that
+             * normalizes the direction */
+            mc_vec3 y = mc_emitter_sample_area(e, uv);
+            mc_vec3 r = mc_vec3_sub(y, c->p);
+            double dist2 = mc_vec3_dot(r, r), dist = sqrt(dist2);
+            mc_vec3 wi = dist > 0 ? mc_vec3_scale(r, 1.0 / dist) : r; /* mc_vec3_normalize */
+            mc_vec3 nl = mc_emitter_normal(e, y);
+            double cos_light = -mc_vec3_dot(nl, wi);
+            set_point(xi, wi, y, (int)ei, cos_light, nl);
+            pdf[i] = mc_vec3_dot(wi, c->ns) > 0
+                         ? mc_area_to_solid_angle_pdf(pmf / e->area, dist2, cos_light)
+                         : 0.0;
         }
-        set_point(xi, wi, y, (int)ei, -mc_vec3_dot(mc_emitter_normal(e, y), wi));
-        pdf[i] = emitter_density(d, c, xi, pmf, solid_angle);
         if (!(pdf[i] > 0))
             xi[X_EMITTER] = -1.0; /* not made: outside the domain, or no density */
     }

@@ -108,7 +108,7 @@ enum {
 const char *mc_effect_name(int i);
 
 /* Dimensions of x in the inner domain. */
-enum { MC_PIXEL_DIM_X = 8 };
+enum { MC_PIXEL_DIM_X = 11 };
 
 /* A scene prepared for rendering: parsed, its Embree scenes built, its
  * emitters collected. Shared by every pixel of the scene; never freed before
