@@ -52,27 +52,9 @@ double mc_brdf_diffuse_probability(const mc_material *m, const double w[3])
     return wd / (wd + ws);
 }
 
-mc_vec3 mc_brdf_sample(const mc_material *m, const double w[3], mc_vec3 n, mc_vec3 wo,
-                       mc_vec2 u, double *pdf)
+/* The density of the mixture at wi, its diffuse probability given. */
+static double pdf_with(const mc_material *m, double p_diffuse, mc_vec3 n, mc_vec3 wo, mc_vec3 wi)
 {
-    double p_diffuse = mc_brdf_diffuse_probability(m, w);
-    mc_vec3 wi;
-    /* Choose the lobe with u.x, then reuse u.x rescaled to [0, 1) for the
-     * direction, so that a sample stays a function of two numbers. */
-    if (u.x < p_diffuse) {
-        u.x = fmin(u.x / p_diffuse, one_minus_epsilon);
-        wi = mc_to_axis(mc_sample_hemisphere_cosine(u), n);
-    } else {
-        u.x = fmin((u.x - p_diffuse) / (1.0 - p_diffuse), one_minus_epsilon);
-        wi = mc_to_axis(mc_sample_phong_lobe(u, m->exponent), mc_reflect(wo, n));
-    }
-    *pdf = mc_brdf_pdf(m, w, n, wo, wi);
-    return wi;
-}
-
-double mc_brdf_pdf(const mc_material *m, const double w[3], mc_vec3 n, mc_vec3 wo, mc_vec3 wi)
-{
-    double p_diffuse = mc_brdf_diffuse_probability(m, w);
     double cos_theta = mc_vec3_dot(n, wi);
     double pdf = cos_theta > 0 ? p_diffuse * cos_theta * inv_pi : 0.0;
     if (p_diffuse < 1.0) {
@@ -82,4 +64,45 @@ double mc_brdf_pdf(const mc_material *m, const double w[3], mc_vec3 n, mc_vec3 w
                    pow(fmin(cos_alpha, 1.0), m->exponent);
     }
     return pdf;
+}
+
+/* mc_brdf_sample with frame NULL, or frame[0], frame[1] the tangents that
+ * mc_onb_from_normal builds about n (the same direction, the frame not built
+ * again); the lobe's probability found once for the choice and the density. */
+static mc_vec3 sample_with(const mc_material *m, const double w[3], const mc_vec3 *frame,
+                           mc_vec3 n, mc_vec3 wo, mc_vec2 u, double *pdf)
+{
+    double p_diffuse = mc_brdf_diffuse_probability(m, w);
+    mc_vec3 wi;
+    /* Choose the lobe with u.x, then reuse u.x rescaled to [0, 1) for the
+     * direction, so that a sample stays a function of two numbers. */
+    if (u.x < p_diffuse) {
+        u.x = fmin(u.x / p_diffuse, one_minus_epsilon);
+        mc_vec3 local = mc_sample_hemisphere_cosine(u);
+        wi = frame ? mc_vec3_combine(frame[0], local.x, frame[1], local.y, n, local.z)
+                   : mc_to_axis(local, n);
+    } else {
+        u.x = fmin((u.x - p_diffuse) / (1.0 - p_diffuse), one_minus_epsilon);
+        wi = mc_to_axis(mc_sample_phong_lobe(u, m->exponent), mc_reflect(wo, n));
+    }
+    *pdf = pdf_with(m, p_diffuse, n, wo, wi);
+    return wi;
+}
+
+mc_vec3 mc_brdf_sample(const mc_material *m, const double w[3], mc_vec3 n, mc_vec3 wo,
+                       mc_vec2 u, double *pdf)
+{
+    return sample_with(m, w, NULL, n, wo, u, pdf);
+}
+
+mc_vec3 mc_brdf_sample_in_frame(const mc_material *m, const double w[3], mc_vec3 t, mc_vec3 b,
+                                mc_vec3 n, mc_vec3 wo, mc_vec2 u, double *pdf)
+{
+    const mc_vec3 frame[2] = {t, b};
+    return sample_with(m, w, frame, n, wo, u, pdf);
+}
+
+double mc_brdf_pdf(const mc_material *m, const double w[3], mc_vec3 n, mc_vec3 wo, mc_vec3 wi)
+{
+    return pdf_with(m, mc_brdf_diffuse_probability(m, w), n, wo, wi);
 }

@@ -37,6 +37,11 @@ double mc_brdf_eval_weighted(const mc_material *m, const double w[3], mc_vec3 n,
 mc_vec3 mc_brdf_sample(const mc_material *m, const double w[3], mc_vec3 n, mc_vec3 wo,
                        mc_vec2 u, double *pdf);
 
+/* mc_brdf_sample given (t, b), the tangents mc_onb_from_normal builds about
+ * n (an outer context's frame): the same direction and pdf, bit for bit. */
+mc_vec3 mc_brdf_sample_in_frame(const mc_material *m, const double w[3], mc_vec3 t, mc_vec3 b,
+                                mc_vec3 n, mc_vec3 wo, mc_vec2 u, double *pdf);
+
 /* The density of mc_brdf_sample at wi. */
 double mc_brdf_pdf(const mc_material *m, const double w[3], mc_vec3 n, mc_vec3 wo, mc_vec3 wi);
 

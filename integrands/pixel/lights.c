@@ -154,14 +154,6 @@ void mc_lights_free(mc_lights *lights)
     memset(lights, 0, sizeof *lights);
 }
 
-mc_vec3 mc_emitter_normal(const mc_emitter *e, mc_vec3 y)
-{
-    if (e->kind != MC_SHAPE_SPHERE)
-        return e->n;
-    mc_vec3 n = mc_vec3_normalize(mc_vec3_sub(y, e->center));
-    return e->reverse ? mc_vec3_neg(n) : n;
-}
-
 double mc_emitter_radiance(const mc_emitter *e, mc_vec3 y, mc_vec3 w, const double weights[3])
 {
     if (!e->twosided && mc_vec3_dot(mc_emitter_normal(e, y), w) <= 0)

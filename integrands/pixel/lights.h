@@ -81,8 +81,15 @@ static inline int mc_lights_emitter_of(const mc_lights *lights, int shape, int p
     return first < 0 ? -1 : first + prim;
 }
 
-/* The emitter's oriented unit normal at y (outward for a sphere). */
-mc_vec3 mc_emitter_normal(const mc_emitter *e, mc_vec3 y);
+/* The emitter's oriented unit normal at y (outward for a sphere). Inline: a
+ * light sample makes one. */
+static inline mc_vec3 mc_emitter_normal(const mc_emitter *e, mc_vec3 y)
+{
+    if (e->kind != MC_SHAPE_SPHERE)
+        return e->n;
+    mc_vec3 n = mc_vec3_normalize(mc_vec3_sub(y, e->center));
+    return e->reverse ? mc_vec3_neg(n) : n;
+}
 /* The radiance leaving y toward unit direction w (0 from a one-sided back). */
 double mc_emitter_radiance(const mc_emitter *e, mc_vec3 y, mc_vec3 w, const double weights[3]);
 /* A point uniformly by area from u; the area density is 1 / e->area. */

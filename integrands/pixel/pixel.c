@@ -449,7 +449,8 @@ static void brdf_sample(const mc_integrand *ig, const void *ctx, const double *u
         }
         double p;
         mc_vec3 wi =
-            mc_brdf_sample(&c->mat, d->w, c->ns, c->wo, (mc_vec2){u[2 * i], u[2 * i + 1]}, &p);
+            mc_brdf_sample_in_frame(&c->mat, d->w, c->st, c->sb, c->ns, c->wo,
+                                    (mc_vec2){u[2 * i], u[2 * i + 1]}, &p);
         pdf[i] = mc_vec3_dot(wi, c->ns) > 0 ? p : 0.0;
         trace_direction(d, c, wi, xi, counters);
     }
