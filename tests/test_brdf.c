@@ -13,7 +13,10 @@
  *    exactly kd (quadrature of mc_brdf_eval, relative 1e-6); at oblique
  *    incidence the albedo stays below kd + ks.
  * 4. The sampling density integrates to 1 over the sphere (quadrature, 1e-4).
- * 5. Reciprocity: f(wo, wi) = f(wi, wo) (relative 1e-12). */
+ * 5. Reciprocity: f(wo, wi) = f(wi, wo) (relative 1e-12).
+ * 6. mc_brdf_sample_in_frame with the frame mc_onb_from_normal builds is
+ *    mc_brdf_sample bit for bit (direction and pdf), about +z and a tilted
+ *    normal. */
 #include <math.h>
 #include <stdarg.h>
 #include <stdbool.h>
@@ -173,6 +176,29 @@ int main(void)
               worst, 1e-12);
         check(worst_recip < 1e-12, "reciprocity f(wo,wi) = f(wi,wo): worst relative difference %.3g (limit %g)",
               worst_recip, 1e-12);
+    }
+
+    /* 6. the frame given equals the frame built, bit for bit */
+    {
+        const mc_vec3 normals[2] = {nrm, mc_vec3_normalize(mc_vec3_make(0.3, -0.5, -0.8))};
+        long differ = 0, total = 0;
+        for (int k = 0; k < n_mats; k++)
+            for (int a = 0; a < 2; a++) {
+                mc_vec3 n = normals[a], t, b;
+                mc_onb_from_normal(n, &t, &b);
+                for (int th = 0; th < n_thetas; th++) {
+                    mc_vec3 wo = mc_to_axis(tilted(thetas[th]), n);
+                    for (int i = 0; i < 2000; i++, total++) {
+                        mc_vec2 u = {mc_rng_double(&rng), mc_rng_double(&rng)};
+                        double p1, p2;
+                        mc_vec3 w1 = mc_brdf_sample(&mats[k], w_lum, n, wo, u, &p1);
+                        mc_vec3 w2 = mc_brdf_sample_in_frame(&mats[k], w_lum, t, b, n, wo, u, &p2);
+                        differ += w1.x != w2.x || w1.y != w2.y || w1.z != w2.z || p1 != p2;
+                    }
+                }
+            }
+        check(differ == 0, "mc_brdf_sample_in_frame == mc_brdf_sample: %ld of %ld samples differ",
+              differ, total);
     }
 
     /* 2. chi-square goodness of fit */
