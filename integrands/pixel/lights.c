@@ -138,8 +138,6 @@ mc_status mc_lights_init(mc_lights *lights, const mc_scene *scene, mc_error *err
         return mc_error_set(err, MC_EUSAGE, "the area lights have no area to sample");
     }
     free(power);
-    for (size_t i = 0; i < count; i++)
-        lights->emitters[i].power_pdf_area = lights->choose.pmf[i] / lights->emitters[i].area;
     mc_status s = mc_light_bvh_build(lights->emitters, lights->choose.pmf, count, &lights->bvh, err);
     if (s)
         mc_lights_free(lights);

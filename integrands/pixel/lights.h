@@ -50,7 +50,6 @@ typedef struct mc_emitter {
     double L[3];
     bool twosided;
     double area;
-    double power_pdf_area; /* the power light sampler's pmf / area (its area density) */
     mc_vec3 v[3];        /* a triangle's vertices */
     mc_vec3 n;           /* a triangle's or disk's oriented normal */
     mc_vec3 center;      /* sphere or disk */

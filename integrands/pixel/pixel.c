@@ -467,13 +467,6 @@ static void brdf_pdf(const mc_integrand *ig, const void *ctx, const double *x, s
     }
 }
 
-/* The area density of a point on emitter e chosen with probability pmf:
- * pmf / area, the power sampler's divided once (lights.h). */
-static double area_density(const pixel_data *d, const mc_emitter *e, double pmf)
-{
-    return d->light_sampler == MC_LIGHT_SAMPLER_POWER ? e->power_pdf_area : pmf / e->area;
-}
-
 /* The density of the light techniques at x (solid_angle: spheres by cone),
  * given the probability pmf that the light sampler chose x's emitter. */
 static double emitter_density(const pixel_data *d, const mc_pixel_ctx *c, const double *x,
@@ -487,7 +480,7 @@ static double emitter_density(const pixel_data *d, const mc_pixel_ctx *c, const 
     if (solid_angle && e->kind == MC_SHAPE_SPHERE)
         return pmf * mc_emitter_cone_density(e, c->p); /* x's direction meets the sphere */
     mc_vec3 r = mc_vec3_sub(x_point(x), c->p);
-    return mc_area_to_solid_angle_pdf(area_density(d, e, pmf), mc_vec3_dot(r, r), x[X_COS_LIGHT]);
+    return mc_area_to_solid_angle_pdf(pmf / e->area, mc_vec3_dot(r, r), x[X_COS_LIGHT]);
 }
 
 /* The light sampler chooses at the shading point and its shading normal. */
@@ -538,7 +531,7 @@ static void light_sample_any(const mc_integrand *ig, const void *ctx, const doub
             double cos_light = -mc_vec3_dot(nl, wi);
             set_point(xi, wi, y, (int)ei, cos_light, nl);
             pdf[i] = mc_vec3_dot(wi, c->ns) > 0
-                         ? mc_area_to_solid_angle_pdf(area_density(d, e, pmf), dist2, cos_light)
+                         ? mc_area_to_solid_angle_pdf(pmf / e->area, dist2, cos_light)
                          : 0.0;
         }
         if (!(pdf[i] > 0))
