@@ -65,6 +65,7 @@ test('pixel-effects', executable('test_pixel_effects', 'test_pixel_effects.c', d
 test('pixel-effects-render', executable('test_pixel_effects_render', 'test_pixel_effects_render.c',
   dependencies: mcvar_dep), args: [meson.current_source_dir() / 'pbrt_real'],
   timeout: 300)
+test('rt-offset', executable('test_rt_offset', 'test_rt_offset.c', dependencies: mcvar_dep))
 test('render-cells', executable('test_render_cells', 'test_render_cells.c', dependencies: mcvar_dep),
   timeout: 300)
 # The install, staged with meson install --destdir and moved away (test_install.sh).

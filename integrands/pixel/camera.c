@@ -102,8 +102,24 @@ void mc_pixel_filter_free(mc_pixel_scene *ps)
         mc_alias_table_free(&ps->filter_table[k]);
 }
 
-/* The film offset along axis k from u, and its weight f / (p int f). */
-static double filter_sample(const mc_pixel_scene *ps, int k, double u, double *weight)
+/* The film offset along axis k from u under a tabulated filter (gaussian,
+ * mitchell), and its weight f / (p int f). */
+static double filter_sample_table(const mc_pixel_scene *ps, int k, double u, double *weight)
+{
+    double r = ps->scene.filter.radius[k];
+    /* A bin by the alias table, then uniformly within it. */
+    const mc_alias_table *t = &ps->filter_table[k];
+    double pmf, v;
+    size_t bin = mc_alias_table_sample(t, u, &pmf, &v);
+    double width = 2.0 * r / (double)t->n;
+    double o = -r + width * ((double)bin + v);
+    *weight = filter_1d(ps, k, o) * width / (pmf * ps->filter_integral[k]);
+    return o;
+}
+
+/* The film offset along axis k from u, and its weight f / (p int f): a box
+ * (weight 1) and a zero radius here, inline, the tables apart. */
+static inline double filter_sample(const mc_pixel_scene *ps, int k, double u, double *weight)
 {
     const mc_filter *f = &ps->scene.filter;
     double r = f->radius[k];
@@ -115,14 +131,7 @@ static double filter_sample(const mc_pixel_scene *ps, int k, double u, double *w
         *weight = 1.0;
         return -r + 2.0 * r * u;
     }
-    /* A bin by the alias table, then uniformly within it. */
-    const mc_alias_table *t = &ps->filter_table[k];
-    double pmf, v;
-    size_t bin = mc_alias_table_sample(t, u, &pmf, &v);
-    double width = 2.0 * r / (double)t->n;
-    double o = -r + width * ((double)bin + v);
-    *weight = filter_1d(ps, k, o) * width / (pmf * ps->filter_integral[k]);
-    return o;
+    return filter_sample_table(ps, k, u, weight);
 }
 
 /* ---- camera rays ----------------------------------------------------------- */
@@ -146,26 +155,29 @@ void mc_pixel_camera_ray(const mc_pixel_scene *ps, unsigned effects, int x, int 
         k += 2;
     }
     double px = x + 0.5 + ox, py = y + 0.5 + oy;
-    double sx = ps->screen[0] + px / ps->scene.xres * (ps->screen[1] - ps->screen[0]);
-    double sy = ps->screen[3] - py / ps->scene.yres * (ps->screen[3] - ps->screen[2]);
+    double sx = ps->screen[0] + px / ps->scene.xres * ps->screen_span[0];
+    double sy = ps->screen[3] - py / ps->scene.yres * ps->screen_span[1];
     mc_vec3 d = mc_vec3_make(sx * ps->tan_half_fov, sy * ps->tan_half_fov, 1.0);
-    mc_vec3 o = mc_vec3_make(0, 0, 0);
-    if (effects & MC_EFFECT_DEPTH_OF_FIELD) {
-        mc_vec2 lens = mc_sample_disk_concentric((mc_vec2){u[k], u[k + 1]});
+    /* A pinhole ray leaves the camera-space origin, whose world image is the
+     * scene's constant (the same numbers as transforming (0, 0, 0) here). */
+    mc_vec3 o = mc_vec3_make(0, 0, 0), wo = ps->pinhole[0];
+    bool lens = effects & MC_EFFECT_DEPTH_OF_FIELD;
+    if (lens) {
+        mc_vec2 disk = mc_sample_disk_concentric((mc_vec2){u[k], u[k + 1]});
         /* The pinhole ray (d.z = 1) reaches the focal plane at d * focal_distance. */
         mc_vec3 focus = mc_vec3_scale(d, cam->focal_distance);
-        o = mc_vec3_make(cam->lens_radius * lens.x, cam->lens_radius * lens.y, 0.0);
+        o = mc_vec3_make(cam->lens_radius * disk.x, cam->lens_radius * disk.y, 0.0);
         d = mc_vec3_sub(focus, o);
+        wo = mc_transform_point(&cam->camera_to_world, o);
         k += 2;
     }
-    double t = cam->shutter_open;
+    double s = ps->shutter_static;
     if (effects & MC_EFFECT_MOTION_BLUR)
-        t = cam->shutter_open + u[k] * (cam->shutter_close - cam->shutter_open);
-    double s = shutter_fraction(&ps->scene, t);
-    mc_vec3 wo = mc_transform_point(&cam->camera_to_world, o);
+        s = shutter_fraction(&ps->scene,
+                             cam->shutter_open + u[k] * (cam->shutter_close - cam->shutter_open));
     mc_vec3 wd = mc_transform_vector(&cam->camera_to_world, d);
     if (cam->moving && s > 0) {
-        mc_vec3 wo1 = mc_transform_point(&cam->camera_to_world1, o);
+        mc_vec3 wo1 = lens ? mc_transform_point(&cam->camera_to_world1, o) : ps->pinhole[1];
         mc_vec3 wd1 = mc_transform_vector(&cam->camera_to_world1, mc_vec3_normalize(d));
         wo = mc_vec3_add(mc_vec3_scale(wo, 1.0 - s), mc_vec3_scale(wo1, s));
         wd = mc_vec3_add(mc_vec3_scale(mc_vec3_normalize(wd), 1.0 - s), mc_vec3_scale(wd1, s));
@@ -187,8 +199,7 @@ static void context_of_hit(const mc_pixel_scene *ps, const mc_rt_hit *hit, mc_ve
     ctx->ng = mc_vec3_dot(hit->n, ctx->wo) < 0 ? mc_vec3_neg(hit->n) : hit->n;
     ctx->ns = mc_vec3_dot(hit->ns, ctx->wo) < 0 ? mc_vec3_neg(hit->ns) : hit->ns;
     mc_onb_from_normal(ctx->ns, &ctx->st, &ctx->sb);
-    mc_rt_offset(ctx->p, ctx->ng, ctx->origin);
-    mc_rt_offset(ctx->p, mc_vec3_neg(ctx->ng), ctx->origin_back);
+    mc_rt_offset_both(ctx->p, ctx->ng, ctx->origin, ctx->origin_back);
     ctx->shape = hit->shape;
     ctx->prim = hit->prim;
     const mc_shape *sh = &ps->scene.shapes[hit->shape];

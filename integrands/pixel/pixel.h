@@ -133,6 +133,9 @@ typedef struct mc_pixel_scene {
     /* camera: raster (px, py) -> camera direction (sx tan, sy tan, 1) */
     double screen[4];        /* x min, x max, y min, y max of the screen window */
     double tan_half_fov;
+    double screen_span[2];   /* screen[1] - screen[0], screen[3] - screen[2] */
+    mc_vec3 pinhole[2];      /* the camera-space origin in world space at s = 0 and s = 1 */
+    double shutter_static;   /* the shutter fraction of every ray without a time dimension */
     /* filter sampling along each axis (gaussian and mitchell: tabulated |f|,
      * sampled in O(1) by an alias table) */
     mc_alias_table filter_table[2];

@@ -327,8 +327,8 @@ static mc_status prepare(mc_pixel_scene *ps, mc_error *err)
     /* Embree's motion blur only under the effect; otherwise moving shapes are
      * built static at the one time every ray has (the shutter's opening). */
     ps->motion_bvh = (ps->effects & MC_EFFECT_MOTION_BLUR) && ps->n_moving > 0;
-    s = mc_rt_build(&ps->rt, &ps->scene, ps->motion_bvh,
-                    shutter_fraction(&ps->scene, ps->scene.camera.shutter_open), err);
+    ps->shutter_static = shutter_fraction(&ps->scene, ps->scene.camera.shutter_open);
+    s = mc_rt_build(&ps->rt, &ps->scene, ps->motion_bvh, ps->shutter_static, err);
     if (s)
         return s;
     double aspect = (double)ps->scene.xres / ps->scene.yres;
@@ -338,6 +338,10 @@ static mc_status prepare(mc_pixel_scene *ps, mc_error *err)
         ps->screen[0] = -1, ps->screen[1] = 1, ps->screen[2] = -1 / aspect, ps->screen[3] = 1 / aspect;
     }
     ps->tan_half_fov = tan(ps->scene.camera.fov_deg * 3.14159265358979323846 / 360.0);
+    ps->screen_span[0] = ps->screen[1] - ps->screen[0];
+    ps->screen_span[1] = ps->screen[3] - ps->screen[2];
+    ps->pinhole[0] = mc_transform_point(&ps->scene.camera.camera_to_world, mc_vec3_make(0, 0, 0));
+    ps->pinhole[1] = mc_transform_point(&ps->scene.camera.camera_to_world1, mc_vec3_make(0, 0, 0));
     return mc_pixel_filter_init(ps, err);
 }
 

@@ -53,22 +53,26 @@ static inline mc_vec3 lerp3(mc_vec3 a, mc_vec3 b, double t)
     return mc_vec3_add(mc_vec3_scale(a, 1.0 - t), mc_vec3_scale(b, t));
 }
 
+/* Row i of an array of 3-vectors. */
+static inline mc_vec3 row3(const double *a, uint32_t i)
+{
+    return mc_vec3_make(a[3 * i], a[3 * i + 1], a[3 * i + 2]);
+}
+
 /* Vertex i of a mesh at shutter fraction t. */
 static inline mc_vec3 vertex(const mc_shape *s, uint32_t i, double t)
 {
-    mc_vec3 a = mc_vec3_make(s->p0[3 * i], s->p0[3 * i + 1], s->p0[3 * i + 2]);
     if (!s->moving || !s->p1 || t == 0.0)
-        return a;
-    return lerp3(a, mc_vec3_make(s->p1[3 * i], s->p1[3 * i + 1], s->p1[3 * i + 2]), t);
+        return row3(s->p0, i);
+    return lerp3(row3(s->p0, i), row3(s->p1, i), t);
 }
 
 /* Vertex normal i of a mesh at shutter fraction t (not normalized). */
 static inline mc_vec3 vertex_normal(const mc_shape *s, uint32_t i, double t)
 {
-    mc_vec3 a = mc_vec3_make(s->n0[3 * i], s->n0[3 * i + 1], s->n0[3 * i + 2]);
     if (!s->moving || !s->n1 || t == 0.0)
-        return a;
-    return lerp3(a, mc_vec3_make(s->n1[3 * i], s->n1[3 * i + 1], s->n1[3 * i + 2]), t);
+        return row3(s->n0, i);
+    return lerp3(row3(s->n0, i), row3(s->n1, i), t);
 }
 
 mc_vec3 mc_rt_shape_normal(const mc_scene *scene, int shape, int prim, mc_vec3 p, double t)
@@ -105,15 +109,22 @@ mc_vec3 mc_rt_shape_normal(const mc_scene *scene, int shape, int prim, mc_vec3 p
 
 /* The point, oriented normal and shading normal of a hit on triangle prim at
  * Embree's barycentrics (u, v) and shutter fraction t, each vertex and vertex
- * normal fetched once: the point on the double triangle; n as
- * mc_rt_shape_normal gives it; ns the interpolated vertex normal turned to n's
- * side (n without vertex normals). */
+ * normal fetched once (and the pose decided once): the point on the double
+ * triangle; n as mc_rt_shape_normal gives it; ns the interpolated vertex
+ * normal turned to n's side (n without vertex normals). */
 static void mesh_hit(const mc_shape *s, int prim, double u, double v, double t, mc_rt_hit *hit)
 {
     const uint32_t *idx = s->indices + 3 * (size_t)prim;
-    mc_vec3 p0 = vertex(s, idx[0], t), p1 = vertex(s, idx[1], t), p2 = vertex(s, idx[2], t);
-    double w[3] = {1.0 - u - v, u, v};
-    hit->p = mc_vec3_add(mc_vec3_add(mc_vec3_scale(p0, w[0]), mc_vec3_scale(p1, u)),
+    uint32_t i0 = idx[0], i1 = idx[1], i2 = idx[2];
+    bool posed = s->moving && t != 0.0; /* vertex() and vertex_normal()'s test */
+    mc_vec3 p0 = row3(s->p0, i0), p1 = row3(s->p0, i1), p2 = row3(s->p0, i2);
+    if (posed && s->p1) {
+        p0 = lerp3(p0, row3(s->p1, i0), t);
+        p1 = lerp3(p1, row3(s->p1, i1), t);
+        p2 = lerp3(p2, row3(s->p1, i2), t);
+    }
+    double w0 = 1.0 - u - v;
+    hit->p = mc_vec3_add(mc_vec3_add(mc_vec3_scale(p0, w0), mc_vec3_scale(p1, u)),
                          mc_vec3_scale(p2, v));
     mc_vec3 n = mc_vec3_normalize(mc_vec3_cross(mc_vec3_sub(p0, p2), mc_vec3_sub(p1, p2)));
     hit->b1 = u;
@@ -122,16 +133,24 @@ static void mesh_hit(const mc_shape *s, int prim, double u, double v, double t, 
         hit->n = hit->ns = s->reverse_orientation ? mc_vec3_neg(n) : n;
         return;
     }
-    mc_vec3 vn[3], sum = mc_vec3_make(0, 0, 0), ns = mc_vec3_make(0, 0, 0);
-    for (int k = 0; k < 3; k++) {
-        vn[k] = vertex_normal(s, idx[k], t);
-        sum = mc_vec3_add(sum, vn[k]);
+    mc_vec3 n0 = row3(s->n0, i0), n1 = row3(s->n0, i1), n2 = row3(s->n0, i2);
+    if (posed && s->n1) {
+        n0 = lerp3(n0, row3(s->n1, i0), t);
+        n1 = lerp3(n1, row3(s->n1, i1), t);
+        n2 = lerp3(n2, row3(s->n1, i2), t);
     }
-    if (mc_vec3_dot(n, sum) < 0) /* pbrt-v4: n follows the shading normal's side */
+    /* pbrt-v4: n follows the shading normal's side. Only the sign of n . sum
+     * is used, which a signed zero in sum cannot change, so sum starts at n0
+     * rather than at 0 + n0. */
+    if (mc_vec3_dot(n, mc_vec3_add(mc_vec3_add(n0, n1), n2)) < 0)
         n = mc_vec3_neg(n);
     hit->n = n;
-    for (int k = 0; k < 3; k++)
-        ns = mc_vec3_add(ns, mc_vec3_scale(vn[k], w[k]));
+    /* From 0, as the sum of the weighted normals always was: 0 + x turns a
+     * -0 into +0, which the frame of ns (its sign of ns.z) would see. */
+    mc_vec3 ns = mc_vec3_add(
+        mc_vec3_add(mc_vec3_add(mc_vec3_make(0, 0, 0), mc_vec3_scale(n0, w0)),
+                    mc_vec3_scale(n1, u)),
+        mc_vec3_scale(n2, v));
     /* mc_vec3_normalize with its length kept: the normalized ns has length 0
      * exactly when ns's is 0. */
     double len = mc_vec3_length(ns);
@@ -147,7 +166,7 @@ static void mesh_hit(const mc_shape *s, int prim, double u, double v, double t, 
 /* ---- analytic user geometry, intersected in double ----------------------- */
 
 /* The centre and unit normal of a sphere or disk at shutter fraction s. */
-static void analytic_pose(const mc_rt_analytic *a, double s, mc_vec3 *center, mc_vec3 *normal)
+static inline void analytic_pose(const mc_rt_analytic *a, double s, mc_vec3 *center, mc_vec3 *normal)
 {
     if (!a->moving || s == 0.0) {
         *center = a->center;
@@ -163,7 +182,7 @@ static void analytic_pose(const mc_rt_analytic *a, double s, mc_vec3 *center, mc
  * ch. 7 (Haines et al., "Precision improvements for ray/sphere
  * intersection"): r^2 - |f - (f.d/d.d) d|^2 keeps its precision when the
  * sphere is small beside its distance. */
-static bool analytic_hit(const mc_rt_analytic *a, mc_vec3 o, mc_vec3 d, double tnear, double tfar,
+static inline bool analytic_hit(const mc_rt_analytic *a, mc_vec3 o, mc_vec3 d, double tnear, double tfar,
                          double s, double *t_out)
 {
     mc_vec3 center, normal;
@@ -652,19 +671,38 @@ void mc_rt_occluded_many(const mc_rt *rt, size_t n, const mc_rt_segment *segment
 
 /* Waechter and Binder (Ray Tracing Gems, ch. 6): offset the float bit pattern
  * of each coordinate by int_scale ulps times the normal component; within
- * `origin` of 0, where ulps vanish, add float_scale times the normal. */
-void mc_rt_offset(mc_vec3 p, mc_vec3 n, float out[3])
+ * `origin` of 0, where ulps vanish, add float_scale times the normal. The
+ * coordinate moved along +n goes to *out and along -n to *back: negating n
+ * negates nf, int_scale * nf (a power of two times it) and its truncation
+ * exactly, and pf + (-x) is pf - x, so *back is the offset of -n bit for bit. */
+static inline void offset_coord(double p, double n, float *out, float *back)
 {
     const float origin = 1.0f / 32.0f, float_scale = 1.0f / 65536.0f, int_scale = 256.0f;
-    double pc[3] = {p.x, p.y, p.z}, nc[3] = {n.x, n.y, n.z};
-    for (int k = 0; k < 3; k++) {
-        float pf = (float)pc[k], nf = (float)nc[k];
-        int32_t of = (int32_t)(int_scale * nf);
-        int32_t bits;
-        memcpy(&bits, &pf, sizeof bits);
-        bits += pf < 0 ? -of : of;
-        float pi;
-        memcpy(&pi, &bits, sizeof pi);
-        out[k] = fabsf(pf) < origin ? pf + float_scale * nf : pi;
+    float pf = (float)p, nf = (float)n;
+    if (fabsf(pf) < origin) {
+        float step = float_scale * nf;
+        *out = pf + step;
+        *back = pf - step;
+        return;
     }
+    int32_t of = (int32_t)(int_scale * nf), bits;
+    if (pf < 0)
+        of = -of;
+    memcpy(&bits, &pf, sizeof bits);
+    int32_t up = bits + of, down = bits - of;
+    memcpy(out, &up, sizeof *out);
+    memcpy(back, &down, sizeof *back);
+}
+
+void mc_rt_offset(mc_vec3 p, mc_vec3 n, float out[3])
+{
+    float back[3];
+    mc_rt_offset_both(p, n, out, back);
+}
+
+void mc_rt_offset_both(mc_vec3 p, mc_vec3 n, float out[3], float back[3])
+{
+    offset_coord(p.x, n.x, &out[0], &back[0]);
+    offset_coord(p.y, n.y, &out[1], &back[1]);
+    offset_coord(p.z, n.z, &out[2], &back[2]);
 }

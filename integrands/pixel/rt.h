@@ -148,5 +148,8 @@ void mc_rt_set_recorder(mc_rt_recorder record, void *user);
 
 /* p moved off its surface along the unit normal n (to n's side), in float. */
 void mc_rt_offset(mc_vec3 p, mc_vec3 n, float out[3]);
+/* Both sides at once: out as mc_rt_offset(p, n, out) gives it and back as
+ * mc_rt_offset(p, -n, back), bit for bit, the float conversions shared. */
+void mc_rt_offset_both(mc_vec3 p, mc_vec3 n, float out[3], float back[3]);
 
 #endif

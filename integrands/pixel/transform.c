@@ -132,22 +132,6 @@ bool mc_transform_inverse(const mc_transform *a, mc_transform *inv)
     return true;
 }
 
-mc_vec3 mc_transform_point(const mc_transform *t, mc_vec3 p)
-{
-    const double(*m)[4] = t->m;
-    return mc_vec3_make(m[0][0] * p.x + m[0][1] * p.y + m[0][2] * p.z + m[0][3],
-                        m[1][0] * p.x + m[1][1] * p.y + m[1][2] * p.z + m[1][3],
-                        m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z + m[2][3]);
-}
-
-mc_vec3 mc_transform_vector(const mc_transform *t, mc_vec3 v)
-{
-    const double(*m)[4] = t->m;
-    return mc_vec3_make(m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
-                        m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
-                        m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z);
-}
-
 mc_vec3 mc_transform_normal(const mc_transform *inverse, mc_vec3 n)
 {
     const double(*m)[4] = inverse->m;
