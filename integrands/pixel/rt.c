@@ -181,8 +181,11 @@ static inline void analytic_pose(const mc_rt_analytic *a, double s, mc_vec3 *cen
  * shutter fraction s. The sphere uses the discriminant of Ray Tracing Gems
  * ch. 7 (Haines et al., "Precision improvements for ray/sphere
  * intersection"): r^2 - |f - (f.d/d.d) d|^2 keeps its precision when the
- * sphere is small beside its distance. */
-static inline bool analytic_hit(const mc_rt_analytic *a, mc_vec3 o, mc_vec3 d, double tnear, double tfar,
+ * sphere is small beside its distance. Inlined into both callbacks: every
+ * ray of a scene with one sphere reaches them (a lone primitive is its BVH's
+ * root leaf, which Embree enters without a box test), most to be turned away
+ * by the clear-miss test, where a call's copies of o and d cost as much. */
+__attribute__((always_inline)) static inline bool analytic_hit(const mc_rt_analytic *a, mc_vec3 o, mc_vec3 d, double tnear, double tfar,
                          double s, double *t_out)
 {
     mc_vec3 center, normal;
@@ -270,6 +273,40 @@ static _Thread_local double accepted_t[MAX_BATCH];
 static _Thread_local unsigned accepted_geometry[MAX_BATCH];
 enum { RAYN_ID = 10 };
 
+/* Lane i of the packet accepts its hit at the double t: Embree's tfar and
+ * hit, and this thread's record of the double t. Apart from the loop, which
+ * most rays leave at the clear-miss test. */
+__attribute__((noinline)) static void accept_hit(const struct RTCIntersectFunctionNArguments *args,
+                                                 unsigned i, mc_vec3 o, mc_vec3 d, double time,
+                                                 double t)
+{
+    const mc_rt_analytic *a = args->geometryUserPtr;
+    unsigned n = args->N;
+    struct RTCRayN *ray = (struct RTCRayN *)args->rayhit;
+    float *hit = (float *)args->rayhit + 12 * (size_t)n; /* RTCHitN after the 12 ray fields */
+    *rayn(ray, n, RAYN_TFAR, i) = (float)t;
+    unsigned id;
+    memcpy(&id, rayn(ray, n, RAYN_ID, i), sizeof id);
+    if (id < MAX_BATCH) {
+        accepted_t[id] = t;
+        accepted_geometry[id] = args->geomID;
+    }
+    mc_vec3 center, normal;
+    analytic_pose(a, time, &center, &normal);
+    mc_vec3 p = mc_vec3_add(o, mc_vec3_scale(d, t));
+    mc_vec3 ng = a->kind == MC_SHAPE_SPHERE ? mc_vec3_sub(p, center) : normal;
+    /* RTCHitN: Ng_x Ng_y Ng_z u v primID geomID instID[0], n each. */
+    hit[0 * n + i] = (float)ng.x;
+    hit[1 * n + i] = (float)ng.y;
+    hit[2 * n + i] = (float)ng.z;
+    hit[3 * n + i] = 0.0f;
+    hit[4 * n + i] = 0.0f;
+    unsigned ids[3] = {args->primID, args->geomID, args->context->instID[0]};
+    memcpy(&hit[5 * n + i], &ids[0], sizeof ids[0]);
+    memcpy(&hit[6 * n + i], &ids[1], sizeof ids[1]);
+    memcpy(&hit[7 * n + i], &ids[2], sizeof ids[2]);
+}
+
 static void analytic_intersect(const struct RTCIntersectFunctionNArguments *args)
 {
     /* N is 1 under rtcIntersect1 and the packet width under rtcIntersect1M
@@ -278,7 +315,6 @@ static void analytic_intersect(const struct RTCIntersectFunctionNArguments *args
     const mc_rt_analytic *a = args->geometryUserPtr;
     unsigned n = args->N;
     struct RTCRayN *ray = (struct RTCRayN *)args->rayhit;
-    float *hit = (float *)args->rayhit + 12 * (size_t)n; /* RTCHitN after the 12 ray fields */
     for (unsigned i = 0; i < n; i++) {
         if (!args->valid[i])
             continue;
@@ -286,31 +322,10 @@ static void analytic_intersect(const struct RTCIntersectFunctionNArguments *args
                                  *rayn(ray, n, RAYN_ORG + 2, i));
         mc_vec3 d = mc_vec3_make(*rayn(ray, n, RAYN_DIR, i), *rayn(ray, n, RAYN_DIR + 1, i),
                                  *rayn(ray, n, RAYN_DIR + 2, i));
-        float *tfar = rayn(ray, n, RAYN_TFAR, i);
         double time = *rayn(ray, n, RAYN_TIME, i), t;
-        if (!analytic_hit(a, o, d, *rayn(ray, n, RAYN_TNEAR, i), *tfar, time, &t))
-            continue;
-        *tfar = (float)t;
-        unsigned id;
-        memcpy(&id, rayn(ray, n, RAYN_ID, i), sizeof id);
-        if (id < MAX_BATCH) {
-            accepted_t[id] = t;
-            accepted_geometry[id] = args->geomID;
-        }
-        mc_vec3 center, normal;
-        analytic_pose(a, time, &center, &normal);
-        mc_vec3 p = mc_vec3_add(o, mc_vec3_scale(d, t));
-        mc_vec3 ng = a->kind == MC_SHAPE_SPHERE ? mc_vec3_sub(p, center) : normal;
-        /* RTCHitN: Ng_x Ng_y Ng_z u v primID geomID instID[0], n each. */
-        hit[0 * n + i] = (float)ng.x;
-        hit[1 * n + i] = (float)ng.y;
-        hit[2 * n + i] = (float)ng.z;
-        hit[3 * n + i] = 0.0f;
-        hit[4 * n + i] = 0.0f;
-        unsigned ids[3] = {args->primID, args->geomID, args->context->instID[0]};
-        memcpy(&hit[5 * n + i], &ids[0], sizeof ids[0]);
-        memcpy(&hit[6 * n + i], &ids[1], sizeof ids[1]);
-        memcpy(&hit[7 * n + i], &ids[2], sizeof ids[2]);
+        if (analytic_hit(a, o, d, *rayn(ray, n, RAYN_TNEAR, i), *rayn(ray, n, RAYN_TFAR, i), time,
+                         &t))
+            accept_hit(args, i, o, d, time, t);
     }
 }
 
