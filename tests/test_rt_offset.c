@@ -31,7 +31,10 @@ static float reference_offset(double p, double n)
     return out;
 }
 
-static bool same_bits(const float a[3], const float b[3]) { return memcmp(a, b, 3 * sizeof(float)) == 0; }
+static bool same_bits(const float a[3], const float b[3])
+{
+    return memcmp(a, b, 3 * sizeof(float)) == 0;
+}
 
 int main(void)
 {
@@ -44,7 +47,8 @@ int main(void)
             coords[nc++] = x;
             coords[nc++] = -x;
         }
-    double edge[6] = {1.0 / 32, -1.0 / 32, nextafter(1.0 / 32, 0), -nextafter(1.0 / 32, 0), 0.0, -0.0};
+    double edge[6] = {1.0 / 32, -1.0 / 32, nextafter(1.0 / 32, 0), -nextafter(1.0 / 32, 0),
+                      0.0, -0.0};
     for (int i = 0; i < 6; i++)
         coords[nc++] = edge[i];
     /* Normals: a Fibonacci sphere of 64 and the six axes with signed zeros. */
@@ -83,7 +87,8 @@ int main(void)
           wrong_ref, cases);
     check(wrong_back == 0, "offset_both's back side equals the chapter's for -n: %ld of %ld differ",
           wrong_back, cases);
-    check(wrong_single == 0, "offset_both's back side equals mc_rt_offset(p, -n): %ld of %ld differ",
-          wrong_single, cases);
+    check(wrong_single == 0,
+          "offset_both's back side equals mc_rt_offset(p, -n): %ld of %ld differ", wrong_single,
+          cases);
     return check_summary();
 }

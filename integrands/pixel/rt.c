@@ -53,26 +53,22 @@ static inline mc_vec3 lerp3(mc_vec3 a, mc_vec3 b, double t)
     return mc_vec3_add(mc_vec3_scale(a, 1.0 - t), mc_vec3_scale(b, t));
 }
 
-/* Row i of an array of 3-vectors. */
-static inline mc_vec3 row3(const double *a, uint32_t i)
-{
-    return mc_vec3_make(a[3 * i], a[3 * i + 1], a[3 * i + 2]);
-}
-
 /* Vertex i of a mesh at shutter fraction t. */
 static inline mc_vec3 vertex(const mc_shape *s, uint32_t i, double t)
 {
+    mc_vec3 a = mc_vec3_make(s->p0[3 * i], s->p0[3 * i + 1], s->p0[3 * i + 2]);
     if (!s->moving || !s->p1 || t == 0.0)
-        return row3(s->p0, i);
-    return lerp3(row3(s->p0, i), row3(s->p1, i), t);
+        return a;
+    return lerp3(a, mc_vec3_make(s->p1[3 * i], s->p1[3 * i + 1], s->p1[3 * i + 2]), t);
 }
 
 /* Vertex normal i of a mesh at shutter fraction t (not normalized). */
 static inline mc_vec3 vertex_normal(const mc_shape *s, uint32_t i, double t)
 {
+    mc_vec3 a = mc_vec3_make(s->n0[3 * i], s->n0[3 * i + 1], s->n0[3 * i + 2]);
     if (!s->moving || !s->n1 || t == 0.0)
-        return row3(s->n0, i);
-    return lerp3(row3(s->n0, i), row3(s->n1, i), t);
+        return a;
+    return lerp3(a, mc_vec3_make(s->n1[3 * i], s->n1[3 * i + 1], s->n1[3 * i + 2]), t);
 }
 
 mc_vec3 mc_rt_shape_normal(const mc_scene *scene, int shape, int prim, mc_vec3 p, double t)
@@ -109,22 +105,15 @@ mc_vec3 mc_rt_shape_normal(const mc_scene *scene, int shape, int prim, mc_vec3 p
 
 /* The point, oriented normal and shading normal of a hit on triangle prim at
  * Embree's barycentrics (u, v) and shutter fraction t, each vertex and vertex
- * normal fetched once (and the pose decided once): the point on the double
- * triangle; n as mc_rt_shape_normal gives it; ns the interpolated vertex
- * normal turned to n's side (n without vertex normals). */
+ * normal fetched once: the point on the double triangle; n as
+ * mc_rt_shape_normal gives it; ns the interpolated vertex normal turned to n's
+ * side (n without vertex normals). */
 static void mesh_hit(const mc_shape *s, int prim, double u, double v, double t, mc_rt_hit *hit)
 {
     const uint32_t *idx = s->indices + 3 * (size_t)prim;
-    uint32_t i0 = idx[0], i1 = idx[1], i2 = idx[2];
-    bool posed = s->moving && t != 0.0; /* vertex() and vertex_normal()'s test */
-    mc_vec3 p0 = row3(s->p0, i0), p1 = row3(s->p0, i1), p2 = row3(s->p0, i2);
-    if (posed && s->p1) {
-        p0 = lerp3(p0, row3(s->p1, i0), t);
-        p1 = lerp3(p1, row3(s->p1, i1), t);
-        p2 = lerp3(p2, row3(s->p1, i2), t);
-    }
-    double w0 = 1.0 - u - v;
-    hit->p = mc_vec3_add(mc_vec3_add(mc_vec3_scale(p0, w0), mc_vec3_scale(p1, u)),
+    mc_vec3 p0 = vertex(s, idx[0], t), p1 = vertex(s, idx[1], t), p2 = vertex(s, idx[2], t);
+    double w[3] = {1.0 - u - v, u, v};
+    hit->p = mc_vec3_add(mc_vec3_add(mc_vec3_scale(p0, w[0]), mc_vec3_scale(p1, u)),
                          mc_vec3_scale(p2, v));
     mc_vec3 n = mc_vec3_normalize(mc_vec3_cross(mc_vec3_sub(p0, p2), mc_vec3_sub(p1, p2)));
     hit->b1 = u;
@@ -133,24 +122,16 @@ static void mesh_hit(const mc_shape *s, int prim, double u, double v, double t, 
         hit->n = hit->ns = s->reverse_orientation ? mc_vec3_neg(n) : n;
         return;
     }
-    mc_vec3 n0 = row3(s->n0, i0), n1 = row3(s->n0, i1), n2 = row3(s->n0, i2);
-    if (posed && s->n1) {
-        n0 = lerp3(n0, row3(s->n1, i0), t);
-        n1 = lerp3(n1, row3(s->n1, i1), t);
-        n2 = lerp3(n2, row3(s->n1, i2), t);
+    mc_vec3 vn[3], sum = mc_vec3_make(0, 0, 0), ns = mc_vec3_make(0, 0, 0);
+    for (int k = 0; k < 3; k++) {
+        vn[k] = vertex_normal(s, idx[k], t);
+        sum = mc_vec3_add(sum, vn[k]);
     }
-    /* pbrt-v4: n follows the shading normal's side. Only the sign of n . sum
-     * is used, which a signed zero in sum cannot change, so sum starts at n0
-     * rather than at 0 + n0. */
-    if (mc_vec3_dot(n, mc_vec3_add(mc_vec3_add(n0, n1), n2)) < 0)
+    if (mc_vec3_dot(n, sum) < 0) /* pbrt-v4: n follows the shading normal's side */
         n = mc_vec3_neg(n);
     hit->n = n;
-    /* From 0, as the sum of the weighted normals always was: 0 + x turns a
-     * -0 into +0, which the frame of ns (its sign of ns.z) would see. */
-    mc_vec3 ns = mc_vec3_add(
-        mc_vec3_add(mc_vec3_add(mc_vec3_make(0, 0, 0), mc_vec3_scale(n0, w0)),
-                    mc_vec3_scale(n1, u)),
-        mc_vec3_scale(n2, v));
+    for (int k = 0; k < 3; k++)
+        ns = mc_vec3_add(ns, mc_vec3_scale(vn[k], w[k]));
     /* mc_vec3_normalize with its length kept: the normalized ns has length 0
      * exactly when ns's is 0. */
     double len = mc_vec3_length(ns);
@@ -166,7 +147,8 @@ static void mesh_hit(const mc_shape *s, int prim, double u, double v, double t, 
 /* ---- analytic user geometry, intersected in double ----------------------- */
 
 /* The centre and unit normal of a sphere or disk at shutter fraction s. */
-static inline void analytic_pose(const mc_rt_analytic *a, double s, mc_vec3 *center, mc_vec3 *normal)
+static inline void analytic_pose(const mc_rt_analytic *a, double s, mc_vec3 *center,
+                                 mc_vec3 *normal)
 {
     if (!a->moving || s == 0.0) {
         *center = a->center;
@@ -185,8 +167,9 @@ static inline void analytic_pose(const mc_rt_analytic *a, double s, mc_vec3 *cen
  * ray of a scene with one sphere reaches them (a lone primitive is its BVH's
  * root leaf, which Embree enters without a box test), most to be turned away
  * by the clear-miss test, where a call's copies of o and d cost as much. */
-__attribute__((always_inline)) static inline bool analytic_hit(const mc_rt_analytic *a, mc_vec3 o, mc_vec3 d, double tnear, double tfar,
-                         double s, double *t_out)
+__attribute__((always_inline)) static inline bool analytic_hit(const mc_rt_analytic *a, mc_vec3 o,
+                                                              mc_vec3 d, double tnear, double tfar,
+                                                              double s, double *t_out)
 {
     mc_vec3 center, normal;
     analytic_pose(a, s, &center, &normal);
