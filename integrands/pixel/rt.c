@@ -147,7 +147,8 @@ static void mesh_hit(const mc_shape *s, int prim, double u, double v, double t, 
 /* ---- analytic user geometry, intersected in double ----------------------- */
 
 /* The centre and unit normal of a sphere or disk at shutter fraction s. */
-static void analytic_pose(const mc_rt_analytic *a, double s, mc_vec3 *center, mc_vec3 *normal)
+static inline void analytic_pose(const mc_rt_analytic *a, double s, mc_vec3 *center,
+                                 mc_vec3 *normal)
 {
     if (!a->moving || s == 0.0) {
         *center = a->center;
@@ -162,9 +163,13 @@ static void analytic_pose(const mc_rt_analytic *a, double s, mc_vec3 *center, mc
  * shutter fraction s. The sphere uses the discriminant of Ray Tracing Gems
  * ch. 7 (Haines et al., "Precision improvements for ray/sphere
  * intersection"): r^2 - |f - (f.d/d.d) d|^2 keeps its precision when the
- * sphere is small beside its distance. */
-static bool analytic_hit(const mc_rt_analytic *a, mc_vec3 o, mc_vec3 d, double tnear, double tfar,
-                         double s, double *t_out)
+ * sphere is small beside its distance. Inlined into both callbacks: every
+ * ray of a scene with one sphere reaches them (a lone primitive is its BVH's
+ * root leaf, which Embree enters without a box test), most to be turned away
+ * by the clear-miss test, where a call's copies of o and d cost as much. */
+__attribute__((always_inline)) static inline bool analytic_hit(const mc_rt_analytic *a, mc_vec3 o,
+                                                              mc_vec3 d, double tnear, double tfar,
+                                                              double s, double *t_out)
 {
     mc_vec3 center, normal;
     analytic_pose(a, s, &center, &normal);
@@ -251,6 +256,40 @@ static _Thread_local double accepted_t[MAX_BATCH];
 static _Thread_local unsigned accepted_geometry[MAX_BATCH];
 enum { RAYN_ID = 10 };
 
+/* Lane i of the packet accepts its hit at the double t: Embree's tfar and
+ * hit, and this thread's record of the double t. Apart from the loop, which
+ * most rays leave at the clear-miss test. */
+__attribute__((noinline)) static void accept_hit(const struct RTCIntersectFunctionNArguments *args,
+                                                 unsigned i, mc_vec3 o, mc_vec3 d, double time,
+                                                 double t)
+{
+    const mc_rt_analytic *a = args->geometryUserPtr;
+    unsigned n = args->N;
+    struct RTCRayN *ray = (struct RTCRayN *)args->rayhit;
+    float *hit = (float *)args->rayhit + 12 * (size_t)n; /* RTCHitN after the 12 ray fields */
+    *rayn(ray, n, RAYN_TFAR, i) = (float)t;
+    unsigned id;
+    memcpy(&id, rayn(ray, n, RAYN_ID, i), sizeof id);
+    if (id < MAX_BATCH) {
+        accepted_t[id] = t;
+        accepted_geometry[id] = args->geomID;
+    }
+    mc_vec3 center, normal;
+    analytic_pose(a, time, &center, &normal);
+    mc_vec3 p = mc_vec3_add(o, mc_vec3_scale(d, t));
+    mc_vec3 ng = a->kind == MC_SHAPE_SPHERE ? mc_vec3_sub(p, center) : normal;
+    /* RTCHitN: Ng_x Ng_y Ng_z u v primID geomID instID[0], n each. */
+    hit[0 * n + i] = (float)ng.x;
+    hit[1 * n + i] = (float)ng.y;
+    hit[2 * n + i] = (float)ng.z;
+    hit[3 * n + i] = 0.0f;
+    hit[4 * n + i] = 0.0f;
+    unsigned ids[3] = {args->primID, args->geomID, args->context->instID[0]};
+    memcpy(&hit[5 * n + i], &ids[0], sizeof ids[0]);
+    memcpy(&hit[6 * n + i], &ids[1], sizeof ids[1]);
+    memcpy(&hit[7 * n + i], &ids[2], sizeof ids[2]);
+}
+
 static void analytic_intersect(const struct RTCIntersectFunctionNArguments *args)
 {
     /* N is 1 under rtcIntersect1 and the packet width under rtcIntersect1M
@@ -259,7 +298,6 @@ static void analytic_intersect(const struct RTCIntersectFunctionNArguments *args
     const mc_rt_analytic *a = args->geometryUserPtr;
     unsigned n = args->N;
     struct RTCRayN *ray = (struct RTCRayN *)args->rayhit;
-    float *hit = (float *)args->rayhit + 12 * (size_t)n; /* RTCHitN after the 12 ray fields */
     for (unsigned i = 0; i < n; i++) {
         if (!args->valid[i])
             continue;
@@ -267,31 +305,10 @@ static void analytic_intersect(const struct RTCIntersectFunctionNArguments *args
                                  *rayn(ray, n, RAYN_ORG + 2, i));
         mc_vec3 d = mc_vec3_make(*rayn(ray, n, RAYN_DIR, i), *rayn(ray, n, RAYN_DIR + 1, i),
                                  *rayn(ray, n, RAYN_DIR + 2, i));
-        float *tfar = rayn(ray, n, RAYN_TFAR, i);
         double time = *rayn(ray, n, RAYN_TIME, i), t;
-        if (!analytic_hit(a, o, d, *rayn(ray, n, RAYN_TNEAR, i), *tfar, time, &t))
-            continue;
-        *tfar = (float)t;
-        unsigned id;
-        memcpy(&id, rayn(ray, n, RAYN_ID, i), sizeof id);
-        if (id < MAX_BATCH) {
-            accepted_t[id] = t;
-            accepted_geometry[id] = args->geomID;
-        }
-        mc_vec3 center, normal;
-        analytic_pose(a, time, &center, &normal);
-        mc_vec3 p = mc_vec3_add(o, mc_vec3_scale(d, t));
-        mc_vec3 ng = a->kind == MC_SHAPE_SPHERE ? mc_vec3_sub(p, center) : normal;
-        /* RTCHitN: Ng_x Ng_y Ng_z u v primID geomID instID[0], n each. */
-        hit[0 * n + i] = (float)ng.x;
-        hit[1 * n + i] = (float)ng.y;
-        hit[2 * n + i] = (float)ng.z;
-        hit[3 * n + i] = 0.0f;
-        hit[4 * n + i] = 0.0f;
-        unsigned ids[3] = {args->primID, args->geomID, args->context->instID[0]};
-        memcpy(&hit[5 * n + i], &ids[0], sizeof ids[0]);
-        memcpy(&hit[6 * n + i], &ids[1], sizeof ids[1]);
-        memcpy(&hit[7 * n + i], &ids[2], sizeof ids[2]);
+        if (analytic_hit(a, o, d, *rayn(ray, n, RAYN_TNEAR, i), *rayn(ray, n, RAYN_TFAR, i), time,
+                         &t))
+            accept_hit(args, i, o, d, time, t);
     }
 }
 
@@ -652,19 +669,38 @@ void mc_rt_occluded_many(const mc_rt *rt, size_t n, const mc_rt_segment *segment
 
 /* Waechter and Binder (Ray Tracing Gems, ch. 6): offset the float bit pattern
  * of each coordinate by int_scale ulps times the normal component; within
- * `origin` of 0, where ulps vanish, add float_scale times the normal. */
-void mc_rt_offset(mc_vec3 p, mc_vec3 n, float out[3])
+ * `origin` of 0, where ulps vanish, add float_scale times the normal. The
+ * coordinate moved along +n goes to *out and along -n to *back: negating n
+ * negates nf, int_scale * nf (a power of two times it) and its truncation
+ * exactly, and pf + (-x) is pf - x, so *back is the offset of -n bit for bit. */
+static inline void offset_coord(double p, double n, float *out, float *back)
 {
     const float origin = 1.0f / 32.0f, float_scale = 1.0f / 65536.0f, int_scale = 256.0f;
-    double pc[3] = {p.x, p.y, p.z}, nc[3] = {n.x, n.y, n.z};
-    for (int k = 0; k < 3; k++) {
-        float pf = (float)pc[k], nf = (float)nc[k];
-        int32_t of = (int32_t)(int_scale * nf);
-        int32_t bits;
-        memcpy(&bits, &pf, sizeof bits);
-        bits += pf < 0 ? -of : of;
-        float pi;
-        memcpy(&pi, &bits, sizeof pi);
-        out[k] = fabsf(pf) < origin ? pf + float_scale * nf : pi;
+    float pf = (float)p, nf = (float)n;
+    if (fabsf(pf) < origin) {
+        float step = float_scale * nf;
+        *out = pf + step;
+        *back = pf - step;
+        return;
     }
+    int32_t of = (int32_t)(int_scale * nf), bits;
+    if (pf < 0)
+        of = -of;
+    memcpy(&bits, &pf, sizeof bits);
+    int32_t up = bits + of, down = bits - of;
+    memcpy(out, &up, sizeof *out);
+    memcpy(back, &down, sizeof *back);
+}
+
+void mc_rt_offset(mc_vec3 p, mc_vec3 n, float out[3])
+{
+    float back[3];
+    mc_rt_offset_both(p, n, out, back);
+}
+
+void mc_rt_offset_both(mc_vec3 p, mc_vec3 n, float out[3], float back[3])
+{
+    offset_coord(p.x, n.x, &out[0], &back[0]);
+    offset_coord(p.y, n.y, &out[1], &back[1]);
+    offset_coord(p.z, n.z, &out[2], &back[2]);
 }
