@@ -58,13 +58,16 @@ static const mc_param mis_params_doc[] = {
     {NULL, NULL, NULL, NULL},
 };
 
-double mc_mis_weight(mc_mis_heuristic heuristic, const double *q, int count, int i, double beta,
-                     double alpha)
+/* mc_mis_weight, inlined into the estimator's per-sample step. qmax by
+ * comparison: the same value as fmax (a NaN q_k is passed over), without its
+ * library call. */
+static inline double mis_weight(mc_mis_heuristic heuristic, const double *q, int count, int i,
+                                double beta, double alpha)
 {
     double qmax = 0.0;
     int n_inf = 0;
     for (int k = 0; k < count; k++) {
-        qmax = fmax(qmax, q[k]);
+        qmax = q[k] > qmax ? q[k] : qmax;
         n_inf += isinf(q[k]) && q[k] > 0;
     }
     if (!(q[i] > 0) || !(qmax > 0))
@@ -97,6 +100,12 @@ double mc_mis_weight(mc_mis_heuristic heuristic, const double *q, int count, int
     }
     }
     return 0.0;
+}
+
+double mc_mis_weight(mc_mis_heuristic heuristic, const double *q, int count, int i, double beta,
+                     double alpha)
+{
+    return mis_weight(heuristic, q, count, i, beta, alpha);
 }
 
 void mc_mis_allocate(size_t n, const double *fraction, int count, size_t *n_i)
@@ -258,52 +267,87 @@ static mc_status mis_bind(const mc_estimator *est, const mc_integrand *ig, mc_pl
     return s;
 }
 
+/* Add w f / p_i of one sample, its nv values f, to sums; tally a non-finite
+ * one and offer its reported scalar to the tail (when there is one). */
+static inline void add_weighted(const mc_integrand *ig, double w, double p_i, const double *f,
+                                size_t nv, mc_run *run, double *sums)
+{
+    double value[MC_MAX_VALUES];
+    bool bad = false;
+    for (size_t v = 0; v < nv; v++) {
+        value[v] = w * f[v] / p_i;
+        bad = bad || !isfinite(value[v]);
+        sums[v] += value[v];
+    }
+    run->counters.nonfinite += bad;
+    if (run->tail) {
+        double reported = mc_integrand_report(ig, value);
+        mc_tail_add_values(run->tail, &reported, 1);
+    }
+}
+
+/* Whether a sample of density p_i and values f[nv] adds anything: not when
+ * the technique could not make it (p_i = 0: no 0/0) or f = 0 in every value,
+ * whatever its weight. */
+static inline bool adds_anything(double p_i, const double *f, size_t nv)
+{
+    bool zero = true;
+    for (size_t v = 0; v < nv; v++)
+        zero = zero && f[v] == 0.0;
+    return p_i > 0 && !zero;
+}
+
 /* Add to sums[k] the sum over count samples of technique slot i of
- * w_i f / p_i, the samples' x, pdf and f already in the scratch buffers; ctx
- * is NULL or the context. The other techniques' densities are asked for only
- * when some sample of the batch adds anything: a sample the technique could
- * not make (p_i = 0) or with f = 0 in every value adds 0 whatever its weight,
- * and a pdf only reads x (none counts anything). */
-static void weighted_sum(const mis_plan *pl, const mc_integrand *ig, const void *ctx, int i,
-                         const size_t *n_i, size_t count, double (*pdfs)[MC_BATCH], mc_run *run,
-                         double *sums)
+ * w_i f / p_i, the samples' x, pdf and f already in the scratch buffers,
+ * without an outer stage (ctx NULL). The other techniques' densities are
+ * asked for only when some sample of the batch adds anything (adds_anything;
+ * a pdf only reads x, none counts anything). */
+static void weighted_sum(const mis_plan *pl, const mc_integrand *ig, int i, const size_t *n_i,
+                         size_t count, double (*pdfs)[MC_BATCH], mc_run *run, double *sums)
 {
     mc_scratch *s = run->scratch;
     size_t nv = (size_t)ig->n_values;
     bool adds[MC_BATCH], any = false;
     for (size_t j = 0; j < count; j++) {
-        const double *f = s->f + j * nv;
-        bool zero = true;
-        for (size_t v = 0; v < nv; v++)
-            zero = zero && f[v] == 0.0;
-        adds[j] = s->pdf[j] > 0 && !zero; /* no 0/0: a sample the technique could not make is 0 */
+        adds[j] = adds_anything(s->pdf[j], s->f + j * nv, nv);
         any = any || adds[j];
     }
     if (!any)
         return;
     for (int k = 0; k < pl->count; k++)
         if (k != i)
-            ig->techniques[pl->technique[k]].pdf(ig, ctx, s->x, count, pdfs[k], &run->counters);
+            ig->techniques[pl->technique[k]].pdf(ig, NULL, s->x, count, pdfs[k], &run->counters);
     for (size_t j = 0; j < count; j++) {
         if (!adds[j])
             continue;
         double p_i = s->pdf[j];
-        const double *f = s->f + j * nv;
         double q[MC_MAX_TECHNIQUES];
         for (int k = 0; k < pl->count; k++)
             q[k] = (double)n_i[k] * (k == i ? p_i : pdfs[k][j]);
-        double w = mc_mis_weight(pl->heuristic, q, pl->count, i, pl->beta, pl->alpha);
-        double value[MC_MAX_VALUES];
-        bool bad = false;
-        for (size_t v = 0; v < nv; v++) {
-            value[v] = w * f[v] / p_i;
-            bad = bad || !isfinite(value[v]);
-            sums[v] += value[v];
-        }
-        run->counters.nonfinite += bad;
-        double reported = mc_integrand_report(ig, value);
-        mc_tail_add_values(run->tail, &reported, 1);
+        double w = mis_weight(pl->heuristic, q, pl->count, i, pl->beta, pl->alpha);
+        add_weighted(ig, w, p_i, s->f + j * nv, nv, run, sums);
     }
+}
+
+/* weighted_sum for the one sample of a row in its context ctx (x in
+ * s->x, density p_i, values f): the same sums, without the batch's arrays. */
+static inline void weighted_one(const mis_plan *pl, const mc_integrand *ig, const void *ctx,
+                                int i, const size_t *n_i, double p_i, const double *f,
+                                mc_run *run, double *sums)
+{
+    size_t nv = (size_t)ig->n_values;
+    if (!adds_anything(p_i, f, nv))
+        return;
+    double q[MC_MAX_TECHNIQUES];
+    for (int k = 0; k < pl->count; k++) {
+        double p = p_i;
+        if (k != i)
+            ig->techniques[pl->technique[k]].pdf(ig, ctx, run->scratch->x, 1, &p,
+                                                 &run->counters);
+        q[k] = (double)n_i[k] * p;
+    }
+    double w = mis_weight(pl->heuristic, q, pl->count, i, pl->beta, pl->alpha);
+    add_weighted(ig, w, p_i, f, nv, run, sums);
 }
 
 static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run,
@@ -335,7 +379,7 @@ static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, 
                 c->dims += count * (uint64_t)tech->dim_u;
                 tech->sample(ig, NULL, s->u, count, s->x, s->pdf, c);
                 ig->eval(ig, NULL, s->x, count, s->f, c);
-                weighted_sum(pl, ig, NULL, i, n_i, count, pdfs, run, sum);
+                weighted_sum(pl, ig, i, n_i, count, pdfs, run, sum);
             }
         } else {
             /* Rows by blocks: their numbers, their outer stages together
@@ -361,9 +405,10 @@ static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, 
                         term_sum[v] += r->term[v];
                     if (r->inner_zero)
                         continue;
-                    tech->sample(ig, ctx, s->u + j * dims + ig->d_outer, 1, s->x, s->pdf, c);
-                    ig->eval(ig, ctx, s->x, 1, s->f, c);
-                    weighted_sum(pl, ig, ctx, i, n_i, 1, pdfs, run, sum);
+                    double p_i, f[MC_MAX_VALUES];
+                    tech->sample(ig, ctx, s->u + j * dims + ig->d_outer, 1, s->x, &p_i, c);
+                    ig->eval(ig, ctx, s->x, 1, f, c);
+                    weighted_one(pl, ig, ctx, i, n_i, p_i, f, run, sum);
                 }
             }
         }

@@ -160,33 +160,34 @@ static void trace_direction(const pixel_data *d, const mc_pixel_ctx *c, mc_vec3 
 
 /* ---- the outer stage ------------------------------------------------------- */
 
-/* The outer result of a camera sample of filter weight `weight` whose ray hit
- * (context c filled) or escaped. */
-static mc_outer_result shade_camera_sample(const pixel_data *d, bool hit, double weight,
-                                           mc_pixel_ctx *c, mc_counters *counters)
+/* The outer result *r of a camera sample of filter weight `weight` whose ray
+ * hit (context c filled) or escaped; written in place, which spares the
+ * caller a copy of the returned struct. */
+static void shade_camera_sample(const pixel_data *d, bool hit, double weight, mc_pixel_ctx *c,
+                                mc_outer_result *r, mc_counters *counters)
 {
     const mc_pixel_scene *ps = d->ps;
-    mc_outer_result r = {.term = {0.0}, .inner_zero = true};
+    r->term[3] = 0.0;
+    r->inner_zero = true;
     if (!hit) {
         c->material = -1; /* the environment seen directly, if any */
         double le[3];
         environment_le(ps, mc_vec3_neg(c->wo), le);
         for (int k = 0; k < 3; k++)
-            r.term[k] = weight * le[k];
-        return r;
+            r->term[k] = weight * le[k];
+        return;
     }
     double rgb[3];
     mc_pixel_term_rgb(ps, c, rgb, counters);
     for (int k = 0; k < 3; k++)
-        r.term[k] = weight * rgb[k];
+        r->term[k] = weight * rgb[k];
     const mc_material *m = &c->mat;
     double reflect = 0.0;
     for (int k = 0; k < 3; k++)
         reflect += m->kd[k] + (m->kind == MC_MATERIAL_PHONG ? m->ks[k] : 0.0);
     /* Nothing to reflect in any channel, or nothing to light the point. */
-    r.inner_zero = (ps->lights.n == 0 && !ps->scene.has_environment) || !(reflect > 0) ||
-                   weight == 0;
-    return r;
+    r->inner_zero = (ps->lights.n == 0 && !ps->scene.has_environment) || !(reflect > 0) ||
+                    weight == 0;
 }
 
 static mc_outer_result camera_stage(const mc_integrand *ig, int px, int py, const double *u,
@@ -197,7 +198,9 @@ static mc_outer_result camera_stage(const mc_integrand *ig, int px, int py, cons
     double weight, time;
     mc_pixel_camera_ray(d->ps, d->effects, px, py, u, &org, &dir, &weight, &time);
     bool hit = mc_pixel_first_hit(d->ps, org, dir, weight, time, c, counters);
-    return shade_camera_sample(d, hit, weight, c, counters);
+    mc_outer_result r;
+    shade_camera_sample(d, hit, weight, c, &r, counters);
+    return r;
 }
 
 static mc_outer_result pixel_outer(const mc_integrand *ig, uint64_t item, const double *u,
@@ -228,7 +231,7 @@ static void pixel_outer_many(const mc_integrand *ig, uint64_t item, const double
                         (int)(item / (uint64_t)width), u, stride, count, ctxs, hit, counters);
     for (size_t i = 0; i < count; i++) {
         mc_pixel_ctx *c = (mc_pixel_ctx *)((char *)ctxs + i * MC_MAX_CTX);
-        results[i] = shade_camera_sample(d, hit[i], c->weight, c, counters);
+        shade_camera_sample(d, hit[i], c->weight, c, &results[i], counters);
     }
 }
 
