@@ -333,6 +333,12 @@ static void pixel_eval(const mc_integrand *ig, const void *ctx, const double *x,
             f[i] = 0.0;
         return;
     }
+    if (count == 1) { /* the ray alone, without a block's arrays */
+        if (contribution(d, c, x, f) && visibility(d, c, x, counters) == 0.0)
+            for (int k = 0; k < 3; k++)
+                f[k] *= 0.0;
+        return;
+    }
     for (size_t start = 0; start < count; start += EVAL_BLOCK) {
         size_t m = count - start < EVAL_BLOCK ? count - start : EVAL_BLOCK;
         mc_rt_segment segments[EVAL_BLOCK];
