@@ -167,7 +167,7 @@ static void shade_camera_sample(const pixel_data *d, bool hit, double weight, mc
                                 mc_outer_result *r, mc_counters *counters)
 {
     const mc_pixel_scene *ps = d->ps;
-    r->term[3] = 0.0;
+    r->term[3] = 0.0; /* past R, G, B: zero, as an initializer leaves it */
     r->inner_zero = true;
     if (!hit) {
         c->material = -1; /* the environment seen directly, if any */
