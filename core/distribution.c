@@ -10,11 +10,16 @@
 #include "core/warp.h"
 
 #include <math.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
 /* The largest double below 1 (pbrt's OneMinusEpsilon). */
 static const double one_minus_epsilon = 0x1.fffffffffffffp-1;
+
+/* fmin(x, one_minus_epsilon) without the libm call (GCC does not inline fmin
+ * on x86-64 for its NaN rule; a NaN x gives one_minus_epsilon here too). */
+static double below_one(double x) { return x < one_minus_epsilon ? x : one_minus_epsilon; }
 
 /* The sum of n weights, or -1 if one is negative or not finite or the sum
  * overflows. */
@@ -94,7 +99,7 @@ size_t mc_distribution1d_sample_discrete(const mc_distribution1d *d, double u, d
     if (pmf)
         *pmf = mc_distribution1d_pmf(d, o);
     if (u_remapped)
-        *u_remapped = fmin((u - d->cdf[o]) / (d->cdf[o + 1] - d->cdf[o]), one_minus_epsilon);
+        *u_remapped = below_one((u - d->cdf[o]) / (d->cdf[o + 1] - d->cdf[o]));
     return o;
 }
 
@@ -188,19 +193,17 @@ size_t mc_alias_table_sample(const mc_alias_table *t, double u, double *pmf, dou
     size_t i = (size_t)un;
     if (i >= t->n)
         i = t->n - 1;
-    double up = fmin(un - (double)i, one_minus_epsilon);
-    size_t bin;
-    double ur;
-    if (up < t->prob[i]) {
-        bin = i;
-        ur = up / t->prob[i];
-    } else {
-        bin = t->alias[i];
-        ur = (up - t->prob[i]) / (1.0 - t->prob[i]);
-    }
+    double up = below_one(un - (double)i);
+    bool keep = up < t->prob[i];
+    size_t alias = t->alias[i]; /* loaded either way, so the choice is a cmov */
+    size_t bin = keep ? i : alias;
     if (pmf)
         *pmf = t->pmf[bin];
-    if (u_remapped)
-        *u_remapped = fmin(ur, one_minus_epsilon);
+    /* the position within the part of the column that was chosen, only when
+     * asked for: a light sampler asks for the bin alone */
+    if (u_remapped) {
+        double p = t->prob[i];
+        *u_remapped = below_one(keep ? up / p : (up - p) / (1.0 - p));
+    }
     return bin;
 }
