@@ -7,9 +7,10 @@
  * word, so that one step of all lanes is one vector operation per word
  * (GCC and Clang vector extensions; built for AVX-512, AVX2 and the
  * baseline, chosen at run time). The 53-bit integer becomes a double
- * exactly, as two 32-bit halves through the 2^52 exponent trick: hi 2^32 + lo < 2^53 is
- * representable, so every machine gets the same doubles as the scalar
- * (double)(x >> 11) * 2^-53. */
+ * exactly (AVX-512DQ converts it directly; AVX2 and the baseline, which
+ * cannot, as two 32-bit halves through the 2^52 exponent trick: hi 2^32 + lo
+ * < 2^53 is representable), so every machine gets the same doubles as the
+ * scalar (double)(x >> 11) * 2^-53. */
 enum { LANES = MC_RNG_LANES };
 
 #if defined(__GNUC__)
@@ -105,9 +106,6 @@ typedef struct lanes8 {
 __attribute__((target("avx512f,avx512dq"))) static void fill_lanes_avx512(const uint64_t *keys,
                                                                           double *u, size_t blocks)
 {
-    const vec8_u64 two52_bits = (vec8_u64){0} + 0x4330000000000000ull;
-    const vec8_u64 low32 = (vec8_u64){0} + 0xffffffffull;
-    const vec8_f64 two52 = (vec8_f64){0} + 0x1.0p52;
     vec8_u64 key;
     memcpy(&key, keys, sizeof key);
     lanes8 a;
@@ -115,8 +113,9 @@ __attribute__((target("avx512f,avx512dq"))) static void fill_lanes_avx512(const 
     for (size_t k = 0; k < blocks; k++, u += LANES) {
         vec8_u64 r;
         XOSHIRO_STEP(a, r);
-        vec8_f64 v;
-        TO_UNIT(r, v);
+        /* AVX-512DQ converts 64-bit integers itself (vcvtuqq2pd), exactly
+         * below 2^53: the scalar (double)(x >> 11) 2^-53 in one instruction */
+        vec8_f64 v = __builtin_convertvector(r >> 11, vec8_f64) * 0x1.0p-53;
         memcpy(u, &v, sizeof v);
     }
 }
