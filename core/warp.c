@@ -57,18 +57,6 @@ static mc_vec3 from_cap(double x, double u1)
     return mc_vec3_make(sin_theta * phi.c, sin_theta * phi.s, 1.0 - x);
 }
 
-void mc_onb_from_normal(mc_vec3 n, mc_vec3 *t, mc_vec3 *b)
-{
-    /* Duff, Burgess, Christensen, Hery, Kensler, Liani, Villemin 2017,
-     * "Building an Orthonormal Basis, Revisited", listing 3: the branchless form
-     * of Frisvad's basis with the singularity at n.z = -1 removed by the sign. */
-    double sign = copysign(1.0, n.z);
-    double a = -1.0 / (sign + n.z);
-    double c = n.x * n.y * a;
-    *t = mc_vec3_make(1.0 + sign * n.x * n.x * a, sign * c, -sign * n.x);
-    *b = mc_vec3_make(c, sign + n.y * n.y * a, -n.y);
-}
-
 mc_vec3 mc_to_axis(mc_vec3 local, mc_vec3 axis)
 {
     mc_vec3 t, b;
@@ -419,16 +407,4 @@ mc_vec2 mc_invert_sphere_cone(mc_vec3 w, mc_vec3 center, double radius, mc_vec3 
     if (!(x_max > 0))
         return (mc_vec2){0.0, 0.0};
     return invert_cap(mc_from_axis(w, axis), x_max);
-}
-
-/* dA = r^2 / |cos theta_l| dOmega, so p_omega = p_A r^2 / |cos theta_l|. At
- * r = 0 or a grazing light the ratio is 0/0 or x/0: the sample carries no
- * usable density and is rejected (pdf 0) rather than poisoning a sum with NaN. */
-double mc_area_to_solid_angle_pdf(double pdf_area, double dist2, double cos_light)
-{
-    double c = fabs(cos_light);
-    if (!(pdf_area >= 0) || !(dist2 > 0) || !(c > 0) || !isfinite(dist2) || !isfinite(pdf_area))
-        return 0.0;
-    double p = pdf_area * dist2 / c;
-    return isfinite(p) ? p : 0.0;
 }

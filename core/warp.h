@@ -33,8 +33,19 @@ typedef struct mc_vec2 {
     double x, y;
 } mc_vec2;
 
-/* Orthonormal basis (t, b, n) from a unit normal n, no singularity (Duff et al.). */
-void mc_onb_from_normal(mc_vec3 n, mc_vec3 *t, mc_vec3 *b);
+/* Orthonormal basis (t, b, n) from a unit normal n, no singularity (Duff et al.).
+ * Inline, like vec.h: a call passes n through memory and returns through it. */
+static inline void mc_onb_from_normal(mc_vec3 n, mc_vec3 *t, mc_vec3 *b)
+{
+    /* Duff, Burgess, Christensen, Hery, Kensler, Liani, Villemin 2017,
+     * "Building an Orthonormal Basis, Revisited", listing 3: the branchless form
+     * of Frisvad's basis with the singularity at n.z = -1 removed by the sign. */
+    double sign = copysign(1.0, n.z);
+    double a = -1.0 / (sign + n.z);
+    double c = n.x * n.y * a;
+    *t = mc_vec3_make(1.0 + sign * n.x * n.x * a, sign * c, -sign * n.x);
+    *b = mc_vec3_make(c, sign + n.y * n.y * a, -n.y);
+}
 
 /* Hemispheres about +z (mc_to_axis / mc_from_axis below turn them to any axis). */
 /* Hanrahan's naive map: theta = pi/2 u0, phi = 2 pi u1. pdf in solid angle
@@ -119,8 +130,19 @@ mc_vec2 mc_invert_sphere_cone(mc_vec3 w, mc_vec3 center, double radius, mc_vec3 
 
 /* Area density to solid-angle density: pdf_area * r^2 / |cos theta_l|, and 0
  * (the sample is to be rejected) when r^2 or cos theta_l is 0 or not finite,
- * pdf_area is negative or not finite, or the quotient overflows. */
-double mc_area_to_solid_angle_pdf(double pdf_area, double dist2, double cos_light);
+ * pdf_area is negative or not finite, or the quotient overflows. Inline: one
+ * division and its guards, called once a light sample.
+ * dA = r^2 / |cos theta_l| dOmega, so p_omega = p_A r^2 / |cos theta_l|. At
+ * r = 0 or a grazing light the ratio is 0/0 or x/0: the sample carries no
+ * usable density and is rejected (pdf 0) rather than poisoning a sum with NaN. */
+static inline double mc_area_to_solid_angle_pdf(double pdf_area, double dist2, double cos_light)
+{
+    double c = fabs(cos_light);
+    if (!(pdf_area >= 0) || !(dist2 > 0) || !(c > 0) || !isfinite(dist2) || !isfinite(pdf_area))
+        return 0.0;
+    double p = pdf_area * dist2 / c;
+    return isfinite(p) ? p : 0.0;
+}
 
 /* Piecewise-constant 1-D distribution over n bins of [0,1) (pbrt's
  * PiecewiseConstant1D), in core/distribution.c. init returns 0, or -1 (and
