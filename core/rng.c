@@ -143,15 +143,10 @@ static void fill_lanes(const uint64_t *keys, double *u, size_t blocks)
 }
 #endif
 
-void mc_rng_fill(mc_rng *r, double *u, size_t count)
+/* From MC_RNG_LANES_FROM numbers on: the lanes, then the tail. Kept out of
+ * line so that the short fill below needs no stack frame. */
+__attribute__((noinline)) static void fill_long(mc_rng *r, double *u, size_t count)
 {
-    if (count < MC_RNG_LANES_FROM) {
-        mc_rng local = *r; /* a local copy lets the compiler keep the state in registers */
-        for (size_t i = 0; i < count; i++)
-            u[i] = mc_rng_double(&local);
-        *r = local;
-        return;
-    }
     /* Lane l starts from SplitMix64 of the l-th next output of r. */
     uint64_t keys[LANES];
     for (int l = 0; l < LANES; l++)
@@ -161,6 +156,19 @@ void mc_rng_fill(mc_rng *r, double *u, size_t count)
     /* The tail: numbers done .. count - 1 continue the plain stream of r. */
     for (size_t i = done; i < count; i++)
         u[i] = mc_rng_double(r);
+}
+
+void mc_rng_fill(mc_rng *r, double *u, size_t count)
+{
+    if (count >= MC_RNG_LANES_FROM) {
+        fill_long(r, u, count);
+        return;
+    }
+    mc_rng local = *r; /* a local copy lets the compiler keep the state in registers */
+#pragma GCC unroll 4
+    for (size_t i = 0; i < count; i++)
+        u[i] = mc_rng_double(&local);
+    *r = local;
 }
 
 void mc_rng_seed(mc_rng *r, uint64_t key)
