@@ -29,7 +29,8 @@
  *   breakpoints and their neighbours); a continuous sample lies in the bin
  *   whose pdf it is returned with (exactly); pmfs are the normalized weights; the
  *   alias table's columns add up to the pmf exactly (to 1e-12); u_remapped in
- *   [0, 1); invalid weights are refused.
+ *   [0, 1); the alias table asked for the bin alone chooses the same bin;
+ *   invalid weights are refused.
  * The one statistical check, the mean number of pairs rejection draws (4/pi,
  * geometric with p = pi/4), is a two-sided z-test at alpha = 0.01 on 1e7 samples
  * (1e7/K). */
@@ -347,6 +348,7 @@ static void test_distributions(void)
     us[k++] = 0.0;
     us[k++] = one_minus_epsilon;
     unsigned long zero_cdf = 0, zero_alias = 0, bad_pmf = 0, bad_remap = 0, bad_cont = 0;
+    unsigned long bad_alone = 0;
     for (size_t j = 0; j < n_u; j++) {
         double u = us[j], pmf, ur, pdf;
         size_t bin = mc_distribution1d_sample_discrete(&d, u, &pmf, &ur);
@@ -355,6 +357,7 @@ static void test_distributions(void)
         bad_remap += !(ur >= 0 && ur < 1);
         size_t abin = mc_alias_table_sample(&t, u, &pmf, &ur);
         zero_alias += w[abin] == 0;
+        bad_alone += mc_alias_table_sample(&t, u, NULL, NULL) != abin;
         bad_pmf += !(fabs(pmf - w[abin] / total) <= 1e-15 * w[abin] / total);
         bad_remap += !(ur >= 0 && ur < 1);
         size_t cbin;
@@ -374,6 +377,8 @@ static void test_distributions(void)
           "pmf = w / sum, u_remapped in [0,1), continuous x in its bin with pdf w / mean "
           "(%lu, %lu, %lu bad)",
           bad_pmf, bad_remap, bad_cont);
+    check(bad_alone == 0, "the alias table asked for the bin alone chooses the same bin (%lu differ)",
+          bad_alone);
     double worst = 0.0, sum = 0.0;
     for (size_t i = 0; i < n; i++) {
         worst = fmax(worst, fabs(alias_probability(&t, i) - w[i] / total));
