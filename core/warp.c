@@ -137,8 +137,12 @@ mc_vec2 mc_invert_hemisphere_uniform(mc_vec3 w)
 }
 
 /* Malley's method: a point uniform on the unit disk, lifted to the hemisphere
- * (z = sqrt(1 - r^2)), is distributed as cos(theta)/pi per steradian. */
-mc_vec3 mc_sample_hemisphere_cosine(mc_vec2 u)
+ * (z = sqrt(1 - r^2)), is distributed as cos(theta)/pi per steradian.
+ * Aligned to a 64-byte line: the hottest warp of a render (the diffuse BRDF's
+ * technique), about 1.5 KB with the kernel in both wedges, and its offset in
+ * a line moved a whole render's user CPU by 3 to 5% on this AMD EPYC (its
+ * op cache works in 64-byte windows) when unrelated code before it grew. */
+__attribute__((aligned(64))) mc_vec3 mc_sample_hemisphere_cosine(mc_vec2 u)
 {
     mc_vec2 d = disk_concentric(u);
     double z = mc_safe_sqrt(1.0 - (d.x * d.x + d.y * d.y));
