@@ -7,9 +7,10 @@
  * word, so that one step of all lanes is one vector operation per word
  * (GCC and Clang vector extensions; built for AVX-512, AVX2 and the
  * baseline, chosen at run time). The 53-bit integer becomes a double
- * exactly, as two 32-bit halves through the 2^52 exponent trick: hi 2^32 + lo < 2^53 is
- * representable, so every machine gets the same doubles as the scalar
- * (double)(x >> 11) * 2^-53. */
+ * exactly (AVX-512DQ converts it directly; AVX2 and the baseline, which
+ * cannot, as two 32-bit halves through the 2^52 exponent trick: hi 2^32 + lo
+ * < 2^53 is representable), so every machine gets the same doubles as the
+ * scalar (double)(x >> 11) * 2^-53. */
 enum { LANES = MC_RNG_LANES };
 
 #if defined(__GNUC__)
@@ -105,9 +106,6 @@ typedef struct lanes8 {
 __attribute__((target("avx512f,avx512dq"))) static void fill_lanes_avx512(const uint64_t *keys,
                                                                           double *u, size_t blocks)
 {
-    const vec8_u64 two52_bits = (vec8_u64){0} + 0x4330000000000000ull;
-    const vec8_u64 low32 = (vec8_u64){0} + 0xffffffffull;
-    const vec8_f64 two52 = (vec8_f64){0} + 0x1.0p52;
     vec8_u64 key;
     memcpy(&key, keys, sizeof key);
     lanes8 a;
@@ -115,8 +113,9 @@ __attribute__((target("avx512f,avx512dq"))) static void fill_lanes_avx512(const 
     for (size_t k = 0; k < blocks; k++, u += LANES) {
         vec8_u64 r;
         XOSHIRO_STEP(a, r);
-        vec8_f64 v;
-        TO_UNIT(r, v);
+        /* AVX-512DQ converts 64-bit integers itself (vcvtuqq2pd), exactly
+         * below 2^53: the scalar (double)(x >> 11) 2^-53 in one instruction */
+        vec8_f64 v = __builtin_convertvector(r >> 11, vec8_f64) * 0x1.0p-53;
         memcpy(u, &v, sizeof v);
     }
 }
@@ -144,15 +143,10 @@ static void fill_lanes(const uint64_t *keys, double *u, size_t blocks)
 }
 #endif
 
-void mc_rng_fill(mc_rng *r, double *u, size_t count)
+/* From MC_RNG_LANES_FROM numbers on: the lanes, then the tail. Kept out of
+ * line so that the short fill below needs no stack frame. */
+__attribute__((noinline)) static void fill_long(mc_rng *r, double *u, size_t count)
 {
-    if (count < MC_RNG_LANES_FROM) {
-        mc_rng local = *r; /* a local copy lets the compiler keep the state in registers */
-        for (size_t i = 0; i < count; i++)
-            u[i] = mc_rng_double(&local);
-        *r = local;
-        return;
-    }
     /* Lane l starts from SplitMix64 of the l-th next output of r. */
     uint64_t keys[LANES];
     for (int l = 0; l < LANES; l++)
@@ -162,6 +156,19 @@ void mc_rng_fill(mc_rng *r, double *u, size_t count)
     /* The tail: numbers done .. count - 1 continue the plain stream of r. */
     for (size_t i = done; i < count; i++)
         u[i] = mc_rng_double(r);
+}
+
+void mc_rng_fill(mc_rng *r, double *u, size_t count)
+{
+    if (count >= MC_RNG_LANES_FROM) {
+        fill_long(r, u, count);
+        return;
+    }
+    mc_rng local = *r; /* a local copy lets the compiler keep the state in registers */
+#pragma GCC unroll 4
+    for (size_t i = 0; i < count; i++)
+        u[i] = mc_rng_double(&local);
+    *r = local;
 }
 
 void mc_rng_seed(mc_rng *r, uint64_t key)

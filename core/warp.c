@@ -57,18 +57,6 @@ static mc_vec3 from_cap(double x, double u1)
     return mc_vec3_make(sin_theta * phi.c, sin_theta * phi.s, 1.0 - x);
 }
 
-void mc_onb_from_normal(mc_vec3 n, mc_vec3 *t, mc_vec3 *b)
-{
-    /* Duff, Burgess, Christensen, Hery, Kensler, Liani, Villemin 2017,
-     * "Building an Orthonormal Basis, Revisited", listing 3: the branchless form
-     * of Frisvad's basis with the singularity at n.z = -1 removed by the sign. */
-    double sign = copysign(1.0, n.z);
-    double a = -1.0 / (sign + n.z);
-    double c = n.x * n.y * a;
-    *t = mc_vec3_make(1.0 + sign * n.x * n.x * a, sign * c, -sign * n.x);
-    *b = mc_vec3_make(c, sign + n.y * n.y * a, -n.y);
-}
-
 mc_vec3 mc_to_axis(mc_vec3 local, mc_vec3 axis)
 {
     mc_vec3 t, b;
@@ -81,6 +69,28 @@ mc_vec3 mc_from_axis(mc_vec3 world, mc_vec3 axis)
     mc_vec3 t, b;
     mc_onb_from_normal(axis, &t, &b);
     return mc_vec3_make(mc_vec3_dot(world, t), mc_vec3_dot(world, b), mc_vec3_dot(world, axis));
+}
+
+/* Shirley and Chiu 1997: concentric squares of [-1,1]^2 go to concentric
+ * circles, each of the four wedges |x| > |y|, |y| >= |x| linearly in angle. The
+ * map preserves area fractions and adjacency, so stratified u stay stratified.
+ * Forced inline: the cosine hemisphere below lifts it, and a call would
+ * return the point through memory. */
+__attribute__((always_inline)) static inline mc_vec2 disk_concentric(mc_vec2 u)
+{
+    double ox = 2.0 * u.x - 1.0, oy = 2.0 * u.y - 1.0;
+    if (ox == 0 && oy == 0)
+        return (mc_vec2){0.0, 0.0};
+    /* theta = pi/4 (oy/ox) is the turn (oy/ox)/8; in the top and bottom wedges
+     * theta = pi/2 - pi/4 (ox/oy), whose cos and sin are the sin and cos of
+     * the turn (ox/oy)/8 (both exact, so no rounding of pi/2 - t), and a
+     * turn in [-1/8, 1/8] needs no reduction */
+    if (fabs(ox) > fabs(oy)) {
+        mc_sincos t = mc_sincos_turns_reduced(0.125 * (oy / ox));
+        return (mc_vec2){ox * t.c, ox * t.s};
+    }
+    mc_sincos t = mc_sincos_turns_reduced(0.125 * (ox / oy));
+    return (mc_vec2){oy * t.s, oy * t.c};
 }
 
 /* ---- Hemispheres ------------------------------------------------------- */
@@ -127,10 +137,14 @@ mc_vec2 mc_invert_hemisphere_uniform(mc_vec3 w)
 }
 
 /* Malley's method: a point uniform on the unit disk, lifted to the hemisphere
- * (z = sqrt(1 - r^2)), is distributed as cos(theta)/pi per steradian. */
-mc_vec3 mc_sample_hemisphere_cosine(mc_vec2 u)
+ * (z = sqrt(1 - r^2)), is distributed as cos(theta)/pi per steradian.
+ * Aligned to a 64-byte line: the hottest warp of a render (the diffuse BRDF's
+ * technique), about 1.5 KB with the kernel in both wedges, and its offset in
+ * a line moved a whole render's user CPU by 3 to 5% on this AMD EPYC (its
+ * op cache works in 64-byte windows) when unrelated code before it grew. */
+__attribute__((aligned(64))) mc_vec3 mc_sample_hemisphere_cosine(mc_vec2 u)
 {
-    mc_vec2 d = mc_sample_disk_concentric(u);
+    mc_vec2 d = disk_concentric(u);
     double z = mc_safe_sqrt(1.0 - (d.x * d.x + d.y * d.y));
     return mc_vec3_make(d.x, d.y, z);
 }
@@ -209,25 +223,8 @@ mc_vec2 mc_invert_disk_polar(mc_vec2 p)
                      mc_azimuth_turns(mc_vec3_make(p.x, p.y, 0.0))};
 }
 
-/* Shirley and Chiu 1997: concentric squares of [-1,1]^2 go to concentric
- * circles, each of the four wedges |x| > |y|, |y| >= |x| linearly in angle. The
- * map preserves area fractions and adjacency, so stratified u stay stratified. */
-mc_vec2 mc_sample_disk_concentric(mc_vec2 u)
-{
-    double ox = 2.0 * u.x - 1.0, oy = 2.0 * u.y - 1.0;
-    if (ox == 0 && oy == 0)
-        return (mc_vec2){0.0, 0.0};
-    /* theta = pi/4 (oy/ox) is the turn (oy/ox)/8; in the top and bottom wedges
-     * theta = pi/2 - pi/4 (ox/oy), whose cos and sin are the sin and cos of
-     * the turn (ox/oy)/8 (both exact, so no rounding of pi/2 - t), and a
-     * turn in [-1/8, 1/8] needs no reduction */
-    if (fabs(ox) > fabs(oy)) {
-        mc_sincos t = mc_sincos_turns_reduced(0.125 * (oy / ox));
-        return (mc_vec2){ox * t.c, ox * t.s};
-    }
-    mc_sincos t = mc_sincos_turns_reduced(0.125 * (ox / oy));
-    return (mc_vec2){oy * t.s, oy * t.c};
-}
+/* Shirley and Chiu 1997 (disk_concentric above). */
+mc_vec2 mc_sample_disk_concentric(mc_vec2 u) { return disk_concentric(u); }
 
 /* Inverse: the wedge is the quarter of the angle a = atan2(y, x); a negative r
  * (left and bottom wedges) adds pi to the angle of the forward map. */
@@ -414,16 +411,4 @@ mc_vec2 mc_invert_sphere_cone(mc_vec3 w, mc_vec3 center, double radius, mc_vec3 
     if (!(x_max > 0))
         return (mc_vec2){0.0, 0.0};
     return invert_cap(mc_from_axis(w, axis), x_max);
-}
-
-/* dA = r^2 / |cos theta_l| dOmega, so p_omega = p_A r^2 / |cos theta_l|. At
- * r = 0 or a grazing light the ratio is 0/0 or x/0: the sample carries no
- * usable density and is rejected (pdf 0) rather than poisoning a sum with NaN. */
-double mc_area_to_solid_angle_pdf(double pdf_area, double dist2, double cos_light)
-{
-    double c = fabs(cos_light);
-    if (!(pdf_area >= 0) || !(dist2 > 0) || !(c > 0) || !isfinite(dist2) || !isfinite(pdf_area))
-        return 0.0;
-    double p = pdf_area * dist2 / c;
-    return isfinite(p) ? p : 0.0;
 }
