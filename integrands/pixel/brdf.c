@@ -52,8 +52,21 @@ double mc_brdf_diffuse_probability(const mc_material *m, const double w[3])
     return wd / (wd + ws);
 }
 
-static double pdf_with(const mc_material *m, double p_diffuse, mc_vec3 n, mc_vec3 wo,
-                       mc_vec3 wi);
+/* The density of the mixture at wi, its diffuse probability given; inline, so
+ * that sample_with passes no vectors through memory. */
+static inline double pdf_with(const mc_material *m, double p_diffuse, mc_vec3 n, mc_vec3 wo,
+                              mc_vec3 wi)
+{
+    double cos_theta = mc_vec3_dot(n, wi);
+    double pdf = cos_theta > 0 ? p_diffuse * cos_theta * inv_pi : 0.0;
+    if (p_diffuse < 1.0) {
+        double cos_alpha = mc_vec3_dot(mc_reflect(wo, n), wi);
+        if (cos_alpha > 0)
+            pdf += (1.0 - p_diffuse) * (m->exponent + 1.0) * inv_two_pi *
+                   pow(fmin(cos_alpha, 1.0), m->exponent);
+    }
+    return pdf;
+}
 
 /* mc_brdf_sample with frame NULL, or frame[0], frame[1] the tangents that
  * mc_onb_from_normal builds about n (the same direction, the frame not built
@@ -89,20 +102,6 @@ mc_vec3 mc_brdf_sample_in_frame(const mc_material *m, const double w[3], mc_vec3
 {
     const mc_vec3 frame[2] = {t, b};
     return sample_with(m, w, frame, n, wo, u, pdf);
-}
-
-/* The density of the mixture at wi, its diffuse probability given. */
-static double pdf_with(const mc_material *m, double p_diffuse, mc_vec3 n, mc_vec3 wo, mc_vec3 wi)
-{
-    double cos_theta = mc_vec3_dot(n, wi);
-    double pdf = cos_theta > 0 ? p_diffuse * cos_theta * inv_pi : 0.0;
-    if (p_diffuse < 1.0) {
-        double cos_alpha = mc_vec3_dot(mc_reflect(wo, n), wi);
-        if (cos_alpha > 0)
-            pdf += (1.0 - p_diffuse) * (m->exponent + 1.0) * inv_two_pi *
-                   pow(fmin(cos_alpha, 1.0), m->exponent);
-    }
-    return pdf;
 }
 
 double mc_brdf_pdf(const mc_material *m, const double w[3], mc_vec3 n, mc_vec3 wo, mc_vec3 wi)
