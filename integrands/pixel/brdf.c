@@ -40,7 +40,8 @@ double mc_brdf_eval_weighted(const mc_material *m, const double w[3], mc_vec3 n,
     return w[0] * f[0] + w[1] * f[1] + w[2] * f[2];
 }
 
-double mc_brdf_diffuse_probability(const mc_material *m, const double w[3])
+/* mc_brdf_diffuse_probability, inline in sample_with and mc_brdf_pdf. */
+static inline double diffuse_probability(const mc_material *m, const double w[3])
 {
     if (!is_phong(m))
         return 1.0;
@@ -50,6 +51,11 @@ double mc_brdf_diffuse_probability(const mc_material *m, const double w[3])
     if (!(wd + ws > 0))
         return 1.0;
     return wd / (wd + ws);
+}
+
+double mc_brdf_diffuse_probability(const mc_material *m, const double w[3])
+{
+    return diffuse_probability(m, w);
 }
 
 /* The density of the mixture at wi, its diffuse probability given; inline, so
@@ -74,7 +80,7 @@ static inline double pdf_with(const mc_material *m, double p_diffuse, mc_vec3 n,
 static mc_vec3 sample_with(const mc_material *m, const double w[3], const mc_vec3 *frame,
                            mc_vec3 n, mc_vec3 wo, mc_vec2 u, double *pdf)
 {
-    double p_diffuse = mc_brdf_diffuse_probability(m, w);
+    double p_diffuse = diffuse_probability(m, w);
     mc_vec3 wi;
     /* Choose the lobe with u.x, then reuse u.x rescaled to [0, 1) for the
      * direction, so that a sample stays a function of two numbers. */
@@ -106,5 +112,5 @@ mc_vec3 mc_brdf_sample_in_frame(const mc_material *m, const double w[3], mc_vec3
 
 double mc_brdf_pdf(const mc_material *m, const double w[3], mc_vec3 n, mc_vec3 wo, mc_vec3 wi)
 {
-    return pdf_with(m, mc_brdf_diffuse_probability(m, w), n, wo, wi);
+    return pdf_with(m, diffuse_probability(m, w), n, wo, wi);
 }
