@@ -40,7 +40,8 @@ double mc_brdf_eval_weighted(const mc_material *m, const double w[3], mc_vec3 n,
     return w[0] * f[0] + w[1] * f[1] + w[2] * f[2];
 }
 
-double mc_brdf_diffuse_probability(const mc_material *m, const double w[3])
+/* mc_brdf_diffuse_probability, inline in sample_with and mc_brdf_pdf. */
+static inline double diffuse_probability(const mc_material *m, const double w[3])
 {
     if (!is_phong(m))
         return 1.0;
@@ -52,8 +53,26 @@ double mc_brdf_diffuse_probability(const mc_material *m, const double w[3])
     return wd / (wd + ws);
 }
 
-static double pdf_with(const mc_material *m, double p_diffuse, mc_vec3 n, mc_vec3 wo,
-                       mc_vec3 wi);
+double mc_brdf_diffuse_probability(const mc_material *m, const double w[3])
+{
+    return diffuse_probability(m, w);
+}
+
+/* The density of the mixture at wi, its diffuse probability given; inline, so
+ * that sample_with passes no vectors through memory. */
+static inline double pdf_with(const mc_material *m, double p_diffuse, mc_vec3 n, mc_vec3 wo,
+                              mc_vec3 wi)
+{
+    double cos_theta = mc_vec3_dot(n, wi);
+    double pdf = cos_theta > 0 ? p_diffuse * cos_theta * inv_pi : 0.0;
+    if (p_diffuse < 1.0) {
+        double cos_alpha = mc_vec3_dot(mc_reflect(wo, n), wi);
+        if (cos_alpha > 0)
+            pdf += (1.0 - p_diffuse) * (m->exponent + 1.0) * inv_two_pi *
+                   pow(fmin(cos_alpha, 1.0), m->exponent);
+    }
+    return pdf;
+}
 
 /* mc_brdf_sample with frame NULL, or frame[0], frame[1] the tangents that
  * mc_onb_from_normal builds about n (the same direction, the frame not built
@@ -61,7 +80,7 @@ static double pdf_with(const mc_material *m, double p_diffuse, mc_vec3 n, mc_vec
 static mc_vec3 sample_with(const mc_material *m, const double w[3], const mc_vec3 *frame,
                            mc_vec3 n, mc_vec3 wo, mc_vec2 u, double *pdf)
 {
-    double p_diffuse = mc_brdf_diffuse_probability(m, w);
+    double p_diffuse = diffuse_probability(m, w);
     mc_vec3 wi;
     /* Choose the lobe with u.x, then reuse u.x rescaled to [0, 1) for the
      * direction, so that a sample stays a function of two numbers. */
@@ -91,21 +110,7 @@ mc_vec3 mc_brdf_sample_in_frame(const mc_material *m, const double w[3], mc_vec3
     return sample_with(m, w, frame, n, wo, u, pdf);
 }
 
-/* The density of the mixture at wi, its diffuse probability given. */
-static double pdf_with(const mc_material *m, double p_diffuse, mc_vec3 n, mc_vec3 wo, mc_vec3 wi)
-{
-    double cos_theta = mc_vec3_dot(n, wi);
-    double pdf = cos_theta > 0 ? p_diffuse * cos_theta * inv_pi : 0.0;
-    if (p_diffuse < 1.0) {
-        double cos_alpha = mc_vec3_dot(mc_reflect(wo, n), wi);
-        if (cos_alpha > 0)
-            pdf += (1.0 - p_diffuse) * (m->exponent + 1.0) * inv_two_pi *
-                   pow(fmin(cos_alpha, 1.0), m->exponent);
-    }
-    return pdf;
-}
-
 double mc_brdf_pdf(const mc_material *m, const double w[3], mc_vec3 n, mc_vec3 wo, mc_vec3 wi)
 {
-    return pdf_with(m, mc_brdf_diffuse_probability(m, w), n, wo, wi);
+    return pdf_with(m, diffuse_probability(m, w), n, wo, wi);
 }
