@@ -350,6 +350,91 @@ static inline void weighted_one(const mis_plan *pl, const mc_integrand *ig, cons
     add_weighted(ig, w, p_i, f, nv, run, sums);
 }
 
+/* Rows of the staged outer path (mis_staged), not yet run: each row's
+ * technique and its numbers, in s->u at their technique's stride. */
+typedef struct mis_rows {
+    size_t count, used; /* rows (<= MC_MAX_OUTER_BATCH) and the numbers of s->u they take */
+    int technique[MC_MAX_OUTER_BATCH];
+    const double *u[MC_MAX_OUTER_BATCH];
+} mis_rows;
+
+/* The pending rows' outer stages in one call (a pixel's camera rays of every
+ * technique together), then each row's inner sample in its own context, in
+ * row order, into its technique's sums. */
+static void mis_flush(const mis_plan *pl, const mc_integrand *ig, const size_t *n_i,
+                      mis_rows *rows, mc_run *run, double sums[][MC_MAX_VALUES],
+                      double *term_sum)
+{
+    size_t m = rows->count, d = (size_t)ig->d_outer, nv = (size_t)ig->n_values;
+    if (m == 0)
+        return;
+    double outer[MC_MAX_OUTER_BATCH * MC_MAX_DIM_OUTER];
+    for (size_t j = 0; j < m; j++)
+        memcpy(outer + j * d, rows->u[j], d * sizeof *outer);
+    mc_outer_result results[MC_MAX_OUTER_BATCH];
+    mc_run_outer_many(ig, run, outer, d, m, results);
+    for (size_t j = 0; j < m; j++) {
+        const mc_outer_result *r = &results[j];
+        void *ctx = mc_run_ctx(run, j);
+        for (size_t v = 0; v < nv; v++)
+            term_sum[v] += r->term[v];
+        if (r->inner_zero)
+            continue;
+        int i = rows->technique[j];
+        const mc_technique *tech = &ig->techniques[pl->technique[i]];
+        double p_i, f[MC_MAX_VALUES];
+        tech->sample(ig, ctx, rows->u[j] + d, 1, run->scratch->x, &p_i, &run->counters);
+        ig->eval(ig, ctx, run->scratch->x, 1, f, &run->counters);
+        weighted_one(pl, ig, ctx, i, n_i, p_i, f, run, sums[i]);
+    }
+    rows->count = rows->used = 0;
+}
+
+/* With an outer stage that takes numbers (a pixel): the techniques' rows are
+ * drawn exactly as row by row (each technique's sampler made before its first
+ * row, its numbers filled in blocks of MC_MAX_OUTER_BATCH rows from row 0), but
+ * their outer stages run across techniques, up to MC_MAX_OUTER_BATCH rows a
+ * call: at n = 16 under two techniques one call of 16 camera rays rather than
+ * two of 8. Embree's cost per camera ray falls steeply with the call's size
+ * (killeroo-simple, perf: about 115 ns a ray in calls of 2, 42 in calls of 8,
+ * 25 in calls of 32). The grouping depends on n and the fractions only, so
+ * the estimates do not depend on threads, and a render's pixel is still its
+ * sweep cell. */
+static void mis_staged(const mis_plan *pl, const mc_plan *plan, const mc_integrand *ig,
+                       const size_t *n_i, mc_run *run, double sums[][MC_MAX_VALUES],
+                       double *term_sum)
+{
+    mc_scratch *s = run->scratch;
+    mc_counters *c = &run->counters;
+    mis_rows rows = {0};
+    for (int i = 0; i < pl->count; i++) {
+        const mc_technique *tech = &ig->techniques[pl->technique[i]];
+        mc_sampler *sampler = NULL;
+        if (plan->sampler && n_i[i] > 0) {
+            mc_sampler_layout layout;
+            mc_one_sample_layout(ig, pl->technique[i], &layout);
+            sampler = mc_run_sampler(run, plan, i, &layout, n_i[i]);
+        }
+        size_t dims = (size_t)(ig->d_outer + tech->dim_u);
+        for (size_t start = 0; start < n_i[i]; start += MC_MAX_OUTER_BATCH) {
+            size_t m = n_i[i] - start < MC_MAX_OUTER_BATCH ? n_i[i] - start : MC_MAX_OUTER_BATCH;
+            if (rows.count + m > MC_MAX_OUTER_BATCH)
+                mis_flush(pl, ig, n_i, &rows, run, sums, term_sum);
+            double *u = s->u + rows.used;
+            mc_run_fill(run, sampler, start, m, dims, u);
+            c->evals += m;
+            c->outer += m;
+            c->dims += m * dims;
+            for (size_t j = 0; j < m; j++) {
+                rows.technique[rows.count] = i;
+                rows.u[rows.count++] = u + j * dims;
+            }
+            rows.used += m * dims;
+        }
+    }
+    mis_flush(pl, ig, n_i, &rows, run, sums, term_sum);
+}
+
 static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run,
                          double *out)
 {
@@ -361,61 +446,55 @@ static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, 
     double pdfs[MC_MAX_TECHNIQUES][MC_BATCH];
     mc_mis_allocate(n, pl->fraction, pl->count, n_i);
 
-    double estimate[MC_MAX_VALUES] = {0}, term_sum[MC_MAX_VALUES] = {0};
-    for (int i = 0; i < pl->count; i++) {
-        const mc_technique *tech = &ig->techniques[pl->technique[i]];
-        double sum[MC_MAX_VALUES] = {0};
-        mc_sampler *sampler = NULL;
-        if (plan->sampler && n_i[i] > 0) {
-            mc_sampler_layout layout;
-            mc_one_sample_layout(ig, pl->technique[i], &layout);
-            sampler = mc_run_sampler(run, plan, i, &layout, n_i[i]);
-        }
-        if (!ig->outer) {
-            for (size_t start = 0; start < n_i[i]; start += MC_BATCH) {
-                size_t count = n_i[i] - start < MC_BATCH ? n_i[i] - start : MC_BATCH;
-                mc_run_fill(run, sampler, start, count, (size_t)tech->dim_u, s->u);
-                c->evals += count;
-                c->dims += count * (uint64_t)tech->dim_u;
-                tech->sample(ig, NULL, s->u, count, s->x, s->pdf, c);
-                ig->eval(ig, NULL, s->x, count, s->f, c);
-                weighted_sum(pl, ig, i, n_i, count, pdfs, run, sum);
+    double sums[MC_MAX_TECHNIQUES][MC_MAX_VALUES] = {{0}}, term_sum[MC_MAX_VALUES] = {0};
+    if (ig->outer && ig->d_outer > 0)
+        mis_staged(pl, plan, ig, n_i, run, sums, term_sum);
+    else
+        for (int i = 0; i < pl->count; i++) {
+            const mc_technique *tech = &ig->techniques[pl->technique[i]];
+            double *sum = sums[i];
+            mc_sampler *sampler = NULL;
+            if (plan->sampler && n_i[i] > 0) {
+                mc_sampler_layout layout;
+                mc_one_sample_layout(ig, pl->technique[i], &layout);
+                sampler = mc_run_sampler(run, plan, i, &layout, n_i[i]);
             }
-        } else {
-            /* Rows by blocks: their numbers, their outer stages together
-             * (mc_run_outer_many: a pixel's camera rays), then each row's
-             * inner sample in its own context. */
-            size_t dims = (size_t)(ig->d_outer + tech->dim_u);
-            size_t block = ig->d_outer > 0 ? MC_MAX_OUTER_BATCH : 1;
-            mc_outer_result results[MC_MAX_OUTER_BATCH];
-            for (size_t start = 0; start < n_i[i]; start += block) {
-                size_t m = n_i[i] - start < block ? n_i[i] - start : block;
-                mc_run_fill(run, sampler, start, m, dims, s->u);
-                c->evals += m;
-                c->outer += m;
-                c->dims += m * dims;
-                if (ig->d_outer > 0)
-                    mc_run_outer_many(ig, run, s->u, dims, m, results);
-                else
-                    results[0] = mc_run_outer(ig, run, s->u);
-                for (size_t j = 0; j < m; j++) {
-                    const mc_outer_result *r = &results[j];
-                    void *ctx = ig->d_outer > 0 ? mc_run_ctx(run, j) : s->ctx;
-                    for (size_t v = 0; v < nv; v++)
-                        term_sum[v] += r->term[v];
-                    if (r->inner_zero)
-                        continue;
-                    double p_i, f[MC_MAX_VALUES];
-                    tech->sample(ig, ctx, s->u + j * dims + ig->d_outer, 1, s->x, &p_i, c);
-                    ig->eval(ig, ctx, s->x, 1, f, c);
-                    weighted_one(pl, ig, ctx, i, n_i, p_i, f, run, sum);
+            if (!ig->outer) {
+                for (size_t start = 0; start < n_i[i]; start += MC_BATCH) {
+                    size_t count = n_i[i] - start < MC_BATCH ? n_i[i] - start : MC_BATCH;
+                    mc_run_fill(run, sampler, start, count, (size_t)tech->dim_u, s->u);
+                    c->evals += count;
+                    c->dims += count * (uint64_t)tech->dim_u;
+                    tech->sample(ig, NULL, s->u, count, s->x, s->pdf, c);
+                    ig->eval(ig, NULL, s->x, count, s->f, c);
+                    weighted_sum(pl, ig, i, n_i, count, pdfs, run, sum);
                 }
+                continue;
+            }
+            /* An outer stage that takes no numbers: made once per estimate
+             * (mc_run_outer), then the rows one by one in its context. */
+            size_t dims = (size_t)tech->dim_u;
+            for (size_t j = 0; j < n_i[i]; j++) {
+                mc_run_fill(run, sampler, j, 1, dims, s->u);
+                c->evals += 1;
+                c->outer += 1;
+                c->dims += dims;
+                mc_outer_result r = mc_run_outer(ig, run, s->u);
+                for (size_t v = 0; v < nv; v++)
+                    term_sum[v] += r.term[v];
+                if (r.inner_zero)
+                    continue;
+                double p_i, f[MC_MAX_VALUES];
+                tech->sample(ig, s->ctx, s->u, 1, s->x, &p_i, c);
+                ig->eval(ig, s->ctx, s->x, 1, f, c);
+                weighted_one(pl, ig, s->ctx, i, n_i, p_i, f, run, sum);
             }
         }
+    double estimate[MC_MAX_VALUES] = {0};
+    for (int i = 0; i < pl->count; i++)
         if (n_i[i] > 0)
             for (size_t v = 0; v < nv; v++)
-                estimate[v] += sum[v] / (double)n_i[i];
-    }
+                estimate[v] += sums[i][v] / (double)n_i[i];
     for (size_t v = 0; v < nv; v++)
         out[v] = estimate[v] + term_sum[v] / (double)n;
 }
