@@ -85,6 +85,15 @@ typedef struct mc_estimator_type {
      * component from the same samples. Called through mc_run_estimate. */
     void (*estimate)(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run,
                      double *out);
+    /* Optional: replicates first..first+count-1 of item run->item, each seeded
+     * as mc_run_item seeds it (run->rng by mc_rng_for_cell(cell_hash, item,
+     * replicate, MC_STREAM_SAMPLES)), into out[j * ig->n_values]: exactly the
+     * estimates `estimate` gives them one by one, with their work shared
+     * (mis: the camera rays of several replicates in one block). Only for a
+     * type without uses_aux_stream. */
+    void (*estimate_replicates)(const mc_plan *plan, const mc_integrand *ig, size_t n,
+                                mc_run *run, uint64_t cell_hash, uint64_t first,
+                                uint64_t count, double *out);
     void (*destroy)(mc_estimator *est); /* frees est->params; may be NULL */
     /* The theory of the convergence test: the order s of Var(n) ~ n^s of this
      * plan on ig around n, NaN when unknown. -1 for a mean of independent

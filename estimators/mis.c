@@ -350,20 +350,27 @@ static inline void weighted_one(const mis_plan *pl, const mc_integrand *ig, cons
     add_weighted(ig, w, p_i, f, nv, run, sums);
 }
 
-/* Rows of the staged outer path (mis_staged), not yet run: each row's
- * technique and its numbers, in s->u at their technique's stride. */
+/* The sums of one replicate: each technique's weighted sum, and the outer
+ * stage's terms. */
+typedef struct mis_sums {
+    double sum[MC_MAX_TECHNIQUES][MC_MAX_VALUES], term[MC_MAX_VALUES];
+} mis_sums;
+
+/* Rows of the staged outer path (mis_draw), not yet run: each row's
+ * replicate (in its group), technique and numbers, in s->u at their
+ * technique's stride. */
 typedef struct mis_rows {
     size_t count, used; /* rows (<= MC_MAX_OUTER_BATCH) and the numbers of s->u they take */
+    size_t replicate[MC_MAX_OUTER_BATCH];
     int technique[MC_MAX_OUTER_BATCH];
     const double *u[MC_MAX_OUTER_BATCH];
 } mis_rows;
 
 /* The pending rows' outer stages in one call (a pixel's camera rays of every
- * technique together), then each row's inner sample in its own context, in
- * row order, into its technique's sums. */
+ * technique, and of every replicate of the group, together), then each row's
+ * inner sample in its own context, in row order, into its replicate's sums. */
 static void mis_flush(const mis_plan *pl, const mc_integrand *ig, const size_t *n_i,
-                      mis_rows *rows, mc_run *run, double sums[][MC_MAX_VALUES],
-                      double *term_sum)
+                      mis_rows *rows, mc_run *run, mis_sums *sums)
 {
     size_t m = rows->count, d = (size_t)ig->d_outer, nv = (size_t)ig->n_values;
     if (m == 0)
@@ -375,9 +382,10 @@ static void mis_flush(const mis_plan *pl, const mc_integrand *ig, const size_t *
     mc_run_outer_many(ig, run, outer, d, m, results);
     for (size_t j = 0; j < m; j++) {
         const mc_outer_result *r = &results[j];
+        mis_sums *mine = &sums[rows->replicate[j]];
         void *ctx = mc_run_ctx(run, j);
         for (size_t v = 0; v < nv; v++)
-            term_sum[v] += r->term[v];
+            mine->term[v] += r->term[v];
         if (r->inner_zero)
             continue;
         int i = rows->technique[j];
@@ -385,28 +393,26 @@ static void mis_flush(const mis_plan *pl, const mc_integrand *ig, const size_t *
         double p_i, f[MC_MAX_VALUES];
         tech->sample(ig, ctx, rows->u[j] + d, 1, run->scratch->x, &p_i, &run->counters);
         ig->eval(ig, ctx, run->scratch->x, 1, f, &run->counters);
-        weighted_one(pl, ig, ctx, i, n_i, p_i, f, run, sums[i]);
+        weighted_one(pl, ig, ctx, i, n_i, p_i, f, run, mine->sum[i]);
     }
     rows->count = rows->used = 0;
 }
 
-/* With an outer stage that takes numbers (a pixel): the techniques' rows are
- * drawn exactly as row by row (each technique's sampler made before its first
- * row, its numbers filled in blocks of MC_MAX_OUTER_BATCH rows from row 0), but
- * their outer stages run across techniques, up to MC_MAX_OUTER_BATCH rows a
- * call: at n = 16 under two techniques one call of 16 camera rays rather than
- * two of 8. Embree's cost per camera ray falls steeply with the call's size
- * (killeroo-simple, perf: about 115 ns a ray in calls of 2, 42 in calls of 8,
- * 25 in calls of 32). The grouping depends on n and the fractions only, so
- * the estimates do not depend on threads, and a render's pixel is still its
- * sweep cell. */
-static void mis_staged(const mis_plan *pl, const mc_plan *plan, const mc_integrand *ig,
-                       const size_t *n_i, mc_run *run, double sums[][MC_MAX_VALUES],
-                       double *term_sum)
+/* With an outer stage that takes numbers (a pixel): the rows of replicate
+ * `replicate` (its run->rng seeded) are drawn exactly as row by row (each
+ * technique's sampler made before its first row, its numbers filled in
+ * blocks of MC_MAX_OUTER_BATCH rows from row 0), but their outer stages wait
+ * in rows, to run across techniques and replicates up to MC_MAX_OUTER_BATCH
+ * rows a call: at n = 16 under two techniques and four replicates one call of
+ * 64 camera rays rather than eight of 8. Embree's cost per camera ray falls
+ * steeply with the call's size (killeroo-simple, perf: about 115 ns a ray in
+ * calls of 2, 42 in calls of 8, 25 in calls of 32). */
+static void mis_draw(const mis_plan *pl, const mc_plan *plan, const mc_integrand *ig,
+                     const size_t *n_i, mc_run *run, mis_rows *rows, mis_sums *sums,
+                     size_t replicate)
 {
     mc_scratch *s = run->scratch;
     mc_counters *c = &run->counters;
-    mis_rows rows = {0};
     for (int i = 0; i < pl->count; i++) {
         const mc_technique *tech = &ig->techniques[pl->technique[i]];
         mc_sampler *sampler = NULL;
@@ -418,21 +424,35 @@ static void mis_staged(const mis_plan *pl, const mc_plan *plan, const mc_integra
         size_t dims = (size_t)(ig->d_outer + tech->dim_u);
         for (size_t start = 0; start < n_i[i]; start += MC_MAX_OUTER_BATCH) {
             size_t m = n_i[i] - start < MC_MAX_OUTER_BATCH ? n_i[i] - start : MC_MAX_OUTER_BATCH;
-            if (rows.count + m > MC_MAX_OUTER_BATCH)
-                mis_flush(pl, ig, n_i, &rows, run, sums, term_sum);
-            double *u = s->u + rows.used;
+            if (rows->count + m > MC_MAX_OUTER_BATCH)
+                mis_flush(pl, ig, n_i, rows, run, sums);
+            double *u = s->u + rows->used;
             mc_run_fill(run, sampler, start, m, dims, u);
             c->evals += m;
             c->outer += m;
             c->dims += m * dims;
             for (size_t j = 0; j < m; j++) {
-                rows.technique[rows.count] = i;
-                rows.u[rows.count++] = u + j * dims;
+                rows->replicate[rows->count] = replicate;
+                rows->technique[rows->count] = i;
+                rows->u[rows->count++] = u + j * dims;
             }
-            rows.used += m * dims;
+            rows->used += m * dims;
         }
     }
-    mis_flush(pl, ig, n_i, &rows, run, sums, term_sum);
+}
+
+/* F from one replicate's sums. */
+static void mis_finish(const mis_plan *pl, const mc_integrand *ig, size_t n, const size_t *n_i,
+                       const mis_sums *sums, double *out)
+{
+    size_t nv = (size_t)ig->n_values;
+    double estimate[MC_MAX_VALUES] = {0};
+    for (int i = 0; i < pl->count; i++)
+        if (n_i[i] > 0)
+            for (size_t v = 0; v < nv; v++)
+                estimate[v] += sums->sum[i][v] / (double)n_i[i];
+    for (size_t v = 0; v < nv; v++)
+        out[v] = estimate[v] + sums->term[v] / (double)n;
 }
 
 static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run,
@@ -443,60 +463,99 @@ static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, 
     mc_counters *c = &run->counters;
     size_t nv = (size_t)ig->n_values;
     size_t n_i[MC_MAX_TECHNIQUES];
-    double pdfs[MC_MAX_TECHNIQUES][MC_BATCH];
     mc_mis_allocate(n, pl->fraction, pl->count, n_i);
-
-    double sums[MC_MAX_TECHNIQUES][MC_MAX_VALUES] = {{0}}, term_sum[MC_MAX_VALUES] = {0};
-    if (ig->outer && ig->d_outer > 0)
-        mis_staged(pl, plan, ig, n_i, run, sums, term_sum);
-    else
-        for (int i = 0; i < pl->count; i++) {
-            const mc_technique *tech = &ig->techniques[pl->technique[i]];
-            double *sum = sums[i];
-            mc_sampler *sampler = NULL;
-            if (plan->sampler && n_i[i] > 0) {
-                mc_sampler_layout layout;
-                mc_one_sample_layout(ig, pl->technique[i], &layout);
-                sampler = mc_run_sampler(run, plan, i, &layout, n_i[i]);
-            }
-            if (!ig->outer) {
-                for (size_t start = 0; start < n_i[i]; start += MC_BATCH) {
-                    size_t count = n_i[i] - start < MC_BATCH ? n_i[i] - start : MC_BATCH;
-                    mc_run_fill(run, sampler, start, count, (size_t)tech->dim_u, s->u);
-                    c->evals += count;
-                    c->dims += count * (uint64_t)tech->dim_u;
-                    tech->sample(ig, NULL, s->u, count, s->x, s->pdf, c);
-                    ig->eval(ig, NULL, s->x, count, s->f, c);
-                    weighted_sum(pl, ig, i, n_i, count, pdfs, run, sum);
-                }
-                continue;
-            }
-            /* An outer stage that takes no numbers: made once per estimate
-             * (mc_run_outer), then the rows one by one in its context. */
-            size_t dims = (size_t)tech->dim_u;
-            for (size_t j = 0; j < n_i[i]; j++) {
-                mc_run_fill(run, sampler, j, 1, dims, s->u);
-                c->evals += 1;
-                c->outer += 1;
-                c->dims += dims;
-                mc_outer_result r = mc_run_outer(ig, run, s->u);
-                for (size_t v = 0; v < nv; v++)
-                    term_sum[v] += r.term[v];
-                if (r.inner_zero)
-                    continue;
-                double p_i, f[MC_MAX_VALUES];
-                tech->sample(ig, s->ctx, s->u, 1, s->x, &p_i, c);
-                ig->eval(ig, s->ctx, s->x, 1, f, c);
-                weighted_one(pl, ig, s->ctx, i, n_i, p_i, f, run, sum);
-            }
+    mis_sums sums = {0};
+    if (ig->outer && ig->d_outer > 0) {
+        mis_rows rows = {0};
+        mis_draw(pl, plan, ig, n_i, run, &rows, &sums, 0);
+        mis_flush(pl, ig, n_i, &rows, run, &sums);
+        mis_finish(pl, ig, n, n_i, &sums, out);
+        return;
+    }
+    double pdfs[MC_MAX_TECHNIQUES][MC_BATCH];
+    for (int i = 0; i < pl->count; i++) {
+        const mc_technique *tech = &ig->techniques[pl->technique[i]];
+        double *sum = sums.sum[i];
+        mc_sampler *sampler = NULL;
+        if (plan->sampler && n_i[i] > 0) {
+            mc_sampler_layout layout;
+            mc_one_sample_layout(ig, pl->technique[i], &layout);
+            sampler = mc_run_sampler(run, plan, i, &layout, n_i[i]);
         }
-    double estimate[MC_MAX_VALUES] = {0};
-    for (int i = 0; i < pl->count; i++)
-        if (n_i[i] > 0)
+        if (!ig->outer) {
+            for (size_t start = 0; start < n_i[i]; start += MC_BATCH) {
+                size_t count = n_i[i] - start < MC_BATCH ? n_i[i] - start : MC_BATCH;
+                mc_run_fill(run, sampler, start, count, (size_t)tech->dim_u, s->u);
+                c->evals += count;
+                c->dims += count * (uint64_t)tech->dim_u;
+                tech->sample(ig, NULL, s->u, count, s->x, s->pdf, c);
+                ig->eval(ig, NULL, s->x, count, s->f, c);
+                weighted_sum(pl, ig, i, n_i, count, pdfs, run, sum);
+            }
+            continue;
+        }
+        /* An outer stage that takes no numbers: made once per estimate
+         * (mc_run_outer), then the rows one by one in its context. */
+        size_t dims = (size_t)tech->dim_u;
+        for (size_t j = 0; j < n_i[i]; j++) {
+            mc_run_fill(run, sampler, j, 1, dims, s->u);
+            c->evals += 1;
+            c->outer += 1;
+            c->dims += dims;
+            mc_outer_result r = mc_run_outer(ig, run, s->u);
             for (size_t v = 0; v < nv; v++)
-                estimate[v] += sums[i][v] / (double)n_i[i];
-    for (size_t v = 0; v < nv; v++)
-        out[v] = estimate[v] + term_sum[v] / (double)n;
+                sums.term[v] += r.term[v];
+            if (r.inner_zero)
+                continue;
+            double p_i, f[MC_MAX_VALUES];
+            tech->sample(ig, s->ctx, s->u, 1, s->x, &p_i, c);
+            ig->eval(ig, s->ctx, s->x, 1, f, c);
+            weighted_one(pl, ig, s->ctx, i, n_i, p_i, f, run, sum);
+        }
+    }
+    mis_finish(pl, ig, n, n_i, &sums, out);
+}
+
+/* Replicates in groups of MC_MAX_OUTER_BATCH / n (when that is 2 or more and
+ * the outer stage takes numbers), their rows' outer stages together. A
+ * group's replicates run from one multiple of its size to the next, so the
+ * blocks do not depend on where a chunk of replicates starts, and so not on
+ * the threads; each replicate is seeded, and its rows drawn and weighed, as
+ * on its own, so its estimate is the one mis_estimate gives it. */
+static void mis_estimate_replicates(const mc_plan *plan, const mc_integrand *ig, size_t n,
+                                    mc_run *run, uint64_t cell_hash, uint64_t first,
+                                    uint64_t count, double *out)
+{
+    const mis_plan *pl = (const mis_plan *)plan;
+    size_t nv = (size_t)ig->n_values;
+    uint64_t group = ig->outer && ig->d_outer > 0 ? MC_MAX_OUTER_BATCH / n : 0;
+    if (group < 2) {
+        for (uint64_t j = 0; j < count; j++) {
+            mc_rng_for_cell(&run->rng, cell_hash, run->item, first + j, MC_STREAM_SAMPLES);
+            run->outer_cached = false;
+            mis_estimate(plan, ig, n, run, out + j * nv);
+        }
+        return;
+    }
+    size_t n_i[MC_MAX_TECHNIQUES];
+    mc_mis_allocate(n, pl->fraction, pl->count, n_i);
+    mis_sums sums[MC_MAX_OUTER_BATCH];
+    for (uint64_t j = 0; j < count;) {
+        uint64_t end = ((first + j) / group + 1) * group - first;
+        if (end > count)
+            end = count;
+        size_t g = (size_t)(end - j);
+        memset(sums, 0, g * sizeof *sums);
+        mis_rows rows = {0};
+        for (size_t k = 0; k < g; k++) {
+            mc_rng_for_cell(&run->rng, cell_hash, run->item, first + j + k, MC_STREAM_SAMPLES);
+            mis_draw(pl, plan, ig, n_i, run, &rows, sums, k);
+        }
+        mis_flush(pl, ig, n_i, &rows, run, sums);
+        for (size_t k = 0; k < g; k++)
+            mis_finish(pl, ig, n, n_i, &sums[k], out + (j + k) * nv);
+        j = end;
+    }
 }
 
 const mc_estimator_type mc_estimator_mis = {
@@ -506,6 +565,7 @@ const mc_estimator_type mc_estimator_mis = {
     .create = mis_create,
     .bind = mis_bind,
     .estimate = mis_estimate,
+    .estimate_replicates = mis_estimate_replicates,
     .destroy = mis_destroy,
     .variance_order = mc_variance_order_sampled,
     .takes_sampler = true,
