@@ -89,9 +89,10 @@ typedef struct mc_estimator_type {
      * as mc_run_item seeds it (run->rng by mc_rng_for_cell(cell_hash, item,
      * replicate, MC_STREAM_SAMPLES)), into out[j * ig->n_values]: exactly the
      * estimates `estimate` gives them one by one, with their work shared
-     * (mis: the camera rays of several replicates in one block). Only for a
-     * type without uses_aux_stream. */
-    void (*estimate_replicates)(const mc_plan *plan, const mc_integrand *ig, size_t n,
+     * (mis: the camera rays of several replicates in one block). False, with
+     * nothing done, where there is nothing to share: mc_run_item then runs
+     * them one by one. Only for a type without uses_aux_stream. */
+    bool (*estimate_replicates)(const mc_plan *plan, const mc_integrand *ig, size_t n,
                                 mc_run *run, uint64_t cell_hash, uint64_t first,
                                 uint64_t count, double *out);
     void (*destroy)(mc_estimator *est); /* frees est->params; may be NULL */

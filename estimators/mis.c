@@ -516,27 +516,22 @@ static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, 
     mis_finish(pl, ig, n, n_i, &sums, out);
 }
 
-/* Replicates in groups of MC_MAX_OUTER_BATCH / n (when that is 2 or more and
- * the outer stage takes numbers), their rows' outer stages together. A
+/* Replicates in groups of MC_MAX_OUTER_BATCH / n, their rows' outer stages
+ * together; not taken (false) unless that is 2 or more and the outer stage
+ * takes numbers. A
  * group's replicates run from one multiple of its size to the next, so the
  * blocks do not depend on where a chunk of replicates starts, and so not on
  * the threads; each replicate is seeded, and its rows drawn and weighed, as
  * on its own, so its estimate is the one mis_estimate gives it. */
-static void mis_estimate_replicates(const mc_plan *plan, const mc_integrand *ig, size_t n,
+static bool mis_estimate_replicates(const mc_plan *plan, const mc_integrand *ig, size_t n,
                                     mc_run *run, uint64_t cell_hash, uint64_t first,
                                     uint64_t count, double *out)
 {
     const mis_plan *pl = (const mis_plan *)plan;
     size_t nv = (size_t)ig->n_values;
     uint64_t group = ig->outer && ig->d_outer > 0 ? MC_MAX_OUTER_BATCH / n : 0;
-    if (group < 2) {
-        for (uint64_t j = 0; j < count; j++) {
-            mc_rng_for_cell(&run->rng, cell_hash, run->item, first + j, MC_STREAM_SAMPLES);
-            run->outer_cached = false;
-            mis_estimate(plan, ig, n, run, out + j * nv);
-        }
-        return;
-    }
+    if (group < 2)
+        return false;
     size_t n_i[MC_MAX_TECHNIQUES];
     mc_mis_allocate(n, pl->fraction, pl->count, n_i);
     mis_sums sums[MC_MAX_OUTER_BATCH];
@@ -556,6 +551,7 @@ static void mis_estimate_replicates(const mc_plan *plan, const mc_integrand *ig,
             mis_finish(pl, ig, n, n_i, &sums[k], out + (j + k) * nv);
         j = end;
     }
+    return true;
 }
 
 const mc_estimator_type mc_estimator_mis = {

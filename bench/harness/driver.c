@@ -55,11 +55,9 @@ void mc_run_item(const mc_integrand *ig, const mc_estimator *est, const mc_plan 
 {
     run->item = item;
     bool aux = est->type->uses_aux_stream;
-    if (est->type->estimate_replicates && !aux) {
-        run->outer_cached = false;
-        est->type->estimate_replicates(plan, ig, (size_t)n, run, cell_hash, first, count, values);
+    if (est->type->estimate_replicates && !aux &&
+        est->type->estimate_replicates(plan, ig, (size_t)n, run, cell_hash, first, count, values))
         return;
-    }
     for (uint64_t j = 0; j < count; j++) {
         mc_rng_for_cell(&run->rng, cell_hash, item, first + j, MC_STREAM_SAMPLES);
         if (aux)
