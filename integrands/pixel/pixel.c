@@ -478,6 +478,16 @@ static void brdf_pdf(const mc_integrand *ig, const void *ctx, const double *x, s
 
 /* The density of the light techniques at x (solid_angle: spheres by cone),
  * given the probability pmf that the light sampler chose x's emitter. */
+/* The density in solid angle at c of a point chosen with probability pmf
+ * over an emitter of area `area`, at squared distance dist2 and cosine
+ * cos_light along wi: 0 outside ns's hemisphere. */
+static double area_density(const mc_pixel_ctx *c, mc_vec3 wi, double pmf, double area,
+                           double dist2, double cos_light)
+{
+    return mc_vec3_dot(wi, c->ns) > 0 ? mc_area_to_solid_angle_pdf(pmf / area, dist2, cos_light)
+                                      : 0.0;
+}
+
 static double emitter_density(const pixel_data *d, const mc_pixel_ctx *c, const double *x,
                               double pmf, bool solid_angle)
 {
@@ -489,7 +499,7 @@ static double emitter_density(const pixel_data *d, const mc_pixel_ctx *c, const 
     if (solid_angle && e->kind == MC_SHAPE_SPHERE)
         return pmf * mc_emitter_cone_density(e, c->p); /* x's direction meets the sphere */
     mc_vec3 r = mc_vec3_sub(x_point(x), c->p);
-    return mc_area_to_solid_angle_pdf(pmf / e->area, mc_vec3_dot(r, r), x[X_COS_LIGHT]);
+    return area_density(c, wi, pmf, e->area, mc_vec3_dot(r, r), x[X_COS_LIGHT]);
 }
 
 /* The light sampler chooses at the shading point and its shading normal. */
@@ -531,7 +541,7 @@ static void light_sample_any(const mc_integrand *ig, const void *ctx, const doub
             pdf[i] = emitter_density(d, c, xi, pmf, solid_angle);
         } else {
             /* emitter_density's area branch, with the distance that
-             * normalizes the direction */
+             * normalizes the direction (area_density) */
             mc_vec3 y = mc_emitter_sample_area(e, uv);
             mc_vec3 r = mc_vec3_sub(y, c->p);
             double dist2 = mc_vec3_dot(r, r), dist = sqrt(dist2);
@@ -539,9 +549,7 @@ static void light_sample_any(const mc_integrand *ig, const void *ctx, const doub
             mc_vec3 nl = mc_emitter_normal(e, y);
             double cos_light = -mc_vec3_dot(nl, wi);
             set_point(xi, wi, y, (int)ei, cos_light, nl);
-            pdf[i] = mc_vec3_dot(wi, c->ns) > 0
-                         ? mc_area_to_solid_angle_pdf(pmf / e->area, dist2, cos_light)
-                         : 0.0;
+            pdf[i] = area_density(c, wi, pmf, e->area, dist2, cos_light);
         }
         if (!(pdf[i] > 0))
             xi[X_EMITTER] = -1.0; /* not made: outside the domain, or no density */
