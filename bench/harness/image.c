@@ -19,6 +19,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <time.h>
 
 #ifdef _OPENMP
@@ -52,6 +53,24 @@ void mc_render_result_free(mc_render_result *r)
 }
 
 enum { TILE = 16 };
+
+/* A plane of n doubles, on transparent huge pages where it spans one or more
+ * (2 MiB, Linux's madvise mode): the render's planes are first written inside
+ * the timed loop, and a 700 x 700 image's twelve planes (47 MB) took about
+ * 11,500 page faults there, 6% of killeroo-simple's render CPU at spp 4 -m 2
+ * (1.04 s against 0.98 s). madvise is advice: where huge pages are off, the
+ * plane is ordinary memory. Freed with free. */
+static double *image_plane(size_t n)
+{
+    size_t huge = (size_t)2 << 20, bytes = n * sizeof(double);
+    if (bytes < huge)
+        return malloc(bytes);
+    bytes = (bytes + huge - 1) / huge * huge;
+    double *p = aligned_alloc(huge, bytes);
+    if (p)
+        madvise(p, bytes, MADV_HUGEPAGE);
+    return p;
+}
 
 /* Per-thread state of the image loop, allocated once per thread. */
 typedef struct image_worker {
@@ -157,10 +176,10 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
     size_t n = (size_t)r->width * (size_t)r->height;
     bool ok = r->estimator != NULL;
     for (int c = 0; c < 3; c++) {
-        r->mean[c] = malloc(n * sizeof(double));
-        r->variance[c] = malloc(n * sizeof(double));
-        r->reference[c] = malloc(n * sizeof(double));
-        r->reference_stderr[c] = malloc(n * sizeof(double));
+        r->mean[c] = image_plane(n);
+        r->variance[c] = image_plane(n);
+        r->reference[c] = image_plane(n);
+        r->reference_stderr[c] = image_plane(n);
         ok = ok && r->mean[c] && r->variance[c] && r->reference[c] && r->reference_stderr[c];
     }
     uint64_t hash = mc_cell_seed_hash(ig, plan, opt->spp, opt->seed);
