@@ -203,6 +203,31 @@ mc_sampler *mc_run_sampler(mc_run *run, const mc_plan *plan, int slot,
     return *s;
 }
 
+bool mc_run_replicate_groups(const mc_integrand *ig, size_t n, mc_run *run, uint64_t cell_hash,
+                             uint64_t first, uint64_t count,
+                             void (*draw)(void *state, mc_run *run, size_t k),
+                             void (*finish)(void *state, mc_run *run, size_t g, double *out),
+                             void *state, double *out)
+{
+    uint64_t group = ig->outer && ig->d_outer > 0 ? MC_MAX_OUTER_BATCH / n : 0;
+    if (group < 2)
+        return false;
+    size_t nv = (size_t)ig->n_values;
+    for (uint64_t j = 0; j < count;) {
+        uint64_t end = ((first + j) / group + 1) * group - first;
+        if (end > count)
+            end = count;
+        size_t g = (size_t)(end - j);
+        for (size_t k = 0; k < g; k++) {
+            mc_run_seed(run, cell_hash, first + j + k);
+            draw(state, run, k);
+        }
+        finish(state, run, g, out + j * nv);
+        j = end;
+    }
+    return true;
+}
+
 double mc_estimator_variance_order(const mc_estimator *est, const mc_plan *plan,
                                    const mc_integrand *ig, size_t n)
 {

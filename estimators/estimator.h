@@ -86,10 +86,10 @@ typedef struct mc_estimator_type {
     void (*estimate)(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run,
                      double *out);
     /* Optional: replicates first..first+count-1 of item run->item, each seeded
-     * as mc_run_item seeds it (run->rng by mc_rng_for_cell(cell_hash, item,
-     * replicate, MC_STREAM_SAMPLES)), into out[j * ig->n_values]: exactly the
-     * estimates `estimate` gives them one by one, with their work shared
-     * (mis: the camera rays of several replicates in one block). False, with
+     * as mc_run_item seeds it (mc_run_seed), into out[j * ig->n_values]:
+     * exactly the estimates `estimate` gives them one by one, with their work
+     * shared (mis, importance and uniform: the camera rays of several
+     * replicates in one block, through mc_run_replicate_groups). False, with
      * nothing done, where there is nothing to share: mc_run_item then runs
      * them one by one. Only for a type without uses_aux_stream. */
     bool (*estimate_replicates)(const mc_plan *plan, const mc_integrand *ig, size_t n,
@@ -191,6 +191,32 @@ static inline void mc_run_fill(mc_run *run, mc_sampler *s, uint64_t start, size_
     else
         mc_rng_fill(&run->rng, out, count * dims);
 }
+
+/* Seed run->rng for replicate `replicate` of item run->item of the cell whose
+ * seed hash is cell_hash: the one rule for the sample stream, of mc_run_item
+ * and of every estimate_replicates alike. */
+static inline void mc_run_seed(mc_run *run, uint64_t cell_hash, uint64_t replicate)
+{
+    mc_rng_for_cell(&run->rng, cell_hash, run->item, replicate, MC_STREAM_SAMPLES);
+}
+
+/* For an estimate_replicates whose estimates draw n rows each and run an
+ * outer stage per row: replicates first..first+count-1 of run->item in groups
+ * of MC_MAX_OUTER_BATCH / n, so that a group's outer stages fit one
+ * mc_run_outer_many call (a pixel's camera rays in one block). A group runs
+ * from one multiple of its size to the next, so the blocks do not depend on
+ * where a chunk of replicates starts, and so not on the threads. Each
+ * replicate k of a group (0-based) is seeded (mc_run_seed), then drawn by
+ * draw(state, run, k), which must take its numbers exactly as its estimate
+ * alone would; after the group's last, finish(state, run, g, out) runs the
+ * group's g replicates and writes their estimates to out[k * n_values].
+ * False, with nothing done, unless the outer stage takes numbers (d_outer >
+ * 0) and a group holds 2 replicates or more. */
+bool mc_run_replicate_groups(const mc_integrand *ig, size_t n, mc_run *run, uint64_t cell_hash,
+                             uint64_t first, uint64_t count,
+                             void (*draw)(void *state, mc_run *run, size_t k),
+                             void (*finish)(void *state, mc_run *run, size_t g, double *out),
+                             void *state, double *out);
 
 /* One estimate of item run->item: out[ig->n_values]. */
 static inline void mc_run_estimate(const mc_estimator *est, const mc_plan *plan,

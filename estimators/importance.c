@@ -58,6 +58,15 @@ static void importance_estimate(const mc_plan *plan, const mc_integrand *ig, siz
     mc_estimate_mean(plan, ig, pl->technique, n, run, out);
 }
 
+static bool importance_estimate_replicates(const mc_plan *plan, const mc_integrand *ig, size_t n,
+                                           mc_run *run, uint64_t cell_hash, uint64_t first,
+                                           uint64_t count, double *out)
+{
+    const importance_plan *pl = (const importance_plan *)plan;
+    return mc_estimate_mean_replicates(plan, ig, pl->technique, n, run, cell_hash, first, count,
+                                       out);
+}
+
 const mc_estimator_type mc_estimator_importance = {
     .name = "importance",
     .summary = "x ~ p for one technique of the integrand; f/p",
@@ -65,6 +74,7 @@ const mc_estimator_type mc_estimator_importance = {
     .create = importance_create,
     .bind = importance_bind,
     .estimate = importance_estimate,
+    .estimate_replicates = importance_estimate_replicates,
     .variance_order = mc_variance_order_sampled,
     .takes_sampler = true,
 };

@@ -516,42 +516,45 @@ static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, 
     mis_finish(pl, ig, n, n_i, &sums, out);
 }
 
-/* Replicates in groups of MC_MAX_OUTER_BATCH / n, their rows' outer stages
- * together; not taken (false) unless that is 2 or more and the outer stage
- * takes numbers. A
- * group's replicates run from one multiple of its size to the next, so the
- * blocks do not depend on where a chunk of replicates starts, and so not on
- * the threads; each replicate is seeded, and its rows drawn and weighed, as
- * on its own, so its estimate is the one mis_estimate gives it. */
+/* A group of replicates under way (mc_run_replicate_groups): their rows,
+ * pending, and their sums. */
+typedef struct mis_group {
+    const mis_plan *pl;
+    const mc_integrand *ig;
+    size_t n;
+    size_t n_i[MC_MAX_TECHNIQUES];
+    mis_rows rows;
+    mis_sums sums[MC_MAX_OUTER_BATCH];
+} mis_group;
+
+static void mis_group_draw(void *state, mc_run *run, size_t k)
+{
+    mis_group *gr = state;
+    memset(&gr->sums[k], 0, sizeof gr->sums[k]);
+    mis_draw(gr->pl, &gr->pl->base, gr->ig, gr->n_i, run, &gr->rows, gr->sums, k);
+}
+
+static void mis_group_finish(void *state, mc_run *run, size_t g, double *out)
+{
+    mis_group *gr = state;
+    size_t nv = (size_t)gr->ig->n_values;
+    mis_flush(gr->pl, gr->ig, gr->n_i, &gr->rows, run, gr->sums);
+    for (size_t k = 0; k < g; k++)
+        mis_finish(gr->pl, gr->ig, gr->n, gr->n_i, &gr->sums[k], out + k * nv);
+}
+
+/* Replicates in groups, their rows' outer stages together (all techniques'
+ * and all replicates' camera rays in one block); each replicate is seeded,
+ * and its rows drawn and weighed, as on its own, so its estimate is the one
+ * mis_estimate gives it. */
 static bool mis_estimate_replicates(const mc_plan *plan, const mc_integrand *ig, size_t n,
                                     mc_run *run, uint64_t cell_hash, uint64_t first,
                                     uint64_t count, double *out)
 {
-    const mis_plan *pl = (const mis_plan *)plan;
-    size_t nv = (size_t)ig->n_values;
-    uint64_t group = ig->outer && ig->d_outer > 0 ? MC_MAX_OUTER_BATCH / n : 0;
-    if (group < 2)
-        return false;
-    size_t n_i[MC_MAX_TECHNIQUES];
-    mc_mis_allocate(n, pl->fraction, pl->count, n_i);
-    mis_sums sums[MC_MAX_OUTER_BATCH];
-    for (uint64_t j = 0; j < count;) {
-        uint64_t end = ((first + j) / group + 1) * group - first;
-        if (end > count)
-            end = count;
-        size_t g = (size_t)(end - j);
-        memset(sums, 0, g * sizeof *sums);
-        mis_rows rows = {0};
-        for (size_t k = 0; k < g; k++) {
-            mc_rng_for_cell(&run->rng, cell_hash, run->item, first + j + k, MC_STREAM_SAMPLES);
-            mis_draw(pl, plan, ig, n_i, run, &rows, sums, k);
-        }
-        mis_flush(pl, ig, n_i, &rows, run, sums);
-        for (size_t k = 0; k < g; k++)
-            mis_finish(pl, ig, n, n_i, &sums[k], out + (j + k) * nv);
-        j = end;
-    }
-    return true;
+    mis_group gr = {.pl = (const mis_plan *)plan, .ig = ig, .n = n};
+    mc_mis_allocate(n, gr.pl->fraction, gr.pl->count, gr.n_i);
+    return mc_run_replicate_groups(ig, n, run, cell_hash, first, count, mis_group_draw,
+                                   mis_group_finish, &gr, out);
 }
 
 const mc_estimator_type mc_estimator_mis = {

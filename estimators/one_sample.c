@@ -162,16 +162,23 @@ bool mc_unit_cube_only(const mc_integrand *ig, char *why, size_t why_size)
     return false;
 }
 
+/* The sampler of technique t's n rows, freshly randomized from run->rng (slot
+ * 0); NULL under independent. */
+static mc_sampler *mean_sampler(const mc_plan *plan, const mc_integrand *ig, int t, size_t n,
+                                mc_run *run)
+{
+    if (!plan->sampler)
+        return NULL;
+    mc_sampler_layout layout;
+    mc_one_sample_layout(ig, t, &layout);
+    return mc_run_sampler(run, plan, 0, &layout, n);
+}
+
 void mc_estimate_mean(const mc_plan *plan, const mc_integrand *ig, int t, size_t n, mc_run *run,
                       double *out)
 {
     size_t dims = (size_t)mc_one_sample_dims(ig, t);
-    mc_sampler_layout layout;
-    mc_sampler *sampler = NULL;
-    if (plan->sampler) {
-        mc_one_sample_layout(ig, t, &layout);
-        sampler = mc_run_sampler(run, plan, 0, &layout, n);
-    }
+    mc_sampler *sampler = mean_sampler(plan, ig, t, n, run);
     double sums[MC_MAX_VALUES] = {0};
     for (size_t start = 0; start < n; start += MC_BATCH) {
         size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
@@ -181,6 +188,56 @@ void mc_estimate_mean(const mc_plan *plan, const mc_integrand *ig, int t, size_t
     }
     for (int j = 0; j < ig->n_values; j++)
         out[j] = sums[j] / (double)n;
+}
+
+/* A group of replicates under way (mc_run_replicate_groups): replicate k's n
+ * rows are rows k n .. (k + 1) n - 1 of run->scratch->u. */
+typedef struct mean_group {
+    const mc_plan *plan;
+    const mc_integrand *ig;
+    int technique;
+    size_t n;
+} mean_group;
+
+/* Replicate k's rows, taken as mc_estimate_mean takes them: its sampler, then
+ * its n rows (n <= MC_MAX_OUTER_BATCH / 2 < MC_BATCH: one fill). */
+static void mean_group_draw(void *state, mc_run *run, size_t k)
+{
+    const mean_group *gr = state;
+    size_t dims = (size_t)mc_one_sample_dims(gr->ig, gr->technique);
+    mc_sampler *sampler = mean_sampler(gr->plan, gr->ig, gr->technique, gr->n, run);
+    mc_run_fill(run, sampler, 0, gr->n, dims, run->scratch->u + k * gr->n * dims);
+}
+
+/* The group's g n rows in one batch (their outer stages in one block, then
+ * each row's inner sample in row order), then each replicate's values summed
+ * on their own and in replicate order, as mc_estimate_mean sums them (the
+ * tail is offered the same values in the same order). */
+static void mean_group_finish(void *state, mc_run *run, size_t g, double *out)
+{
+    const mean_group *gr = state;
+    const mc_integrand *ig = gr->ig;
+    size_t nv = (size_t)ig->n_values;
+    const double *values = mc_one_sample_batch(ig, gr->technique, run->scratch->u, g * gr->n, run);
+    for (size_t k = 0; k < g; k++) {
+        double sums[MC_MAX_VALUES] = {0};
+        mc_sum_values(ig, values + k * gr->n * nv, gr->n, sums, run);
+        for (size_t j = 0; j < nv; j++)
+            out[k * nv + j] = sums[j] / (double)gr->n;
+    }
+}
+
+/* A pixel at spp 4 traced its camera rays 4 a call; grouped, 8 a call under
+ * -m 2, 64 from -m 16: killeroo-simple under importance:technique=light,
+ * render CPU 1.27 s to 1.02 s at spp 4 -m 2 and 6.67 s to 6.23 s at spp 16
+ * -m 4 (one thread, medians of 9 and 7 alternating runs). */
+bool mc_estimate_mean_replicates(const mc_plan *plan, const mc_integrand *ig, int t, size_t n,
+                                 mc_run *run, uint64_t cell_hash, uint64_t first, uint64_t count,
+                                 double *out)
+{
+    mean_group gr = {.plan = plan, .ig = ig, .technique = t, .n = n};
+    return mc_run_replicate_groups(ig, n, run, cell_hash, first, count, mean_group_draw,
+                                   mean_group_finish, &gr, out);
 }
 
 mc_status mc_one_sample_check(const mc_plan *plan, const mc_integrand *ig, int t, char *why,

@@ -50,6 +50,12 @@ bool mc_unit_cube_only(const mc_integrand *ig, char *why, size_t why_size);
  * numbers first: mc_plan_layout), or independent ones from run->rng. */
 void mc_estimate_mean(const mc_plan *plan, const mc_integrand *ig, int t, size_t n, mc_run *run,
                       double *out);
+/* The estimate_replicates of mc_estimate_mean: replicates in groups whose
+ * rows' outer stages go in one block (mc_run_replicate_groups), each
+ * replicate's estimate the one mc_estimate_mean gives it alone. */
+bool mc_estimate_mean_replicates(const mc_plan *plan, const mc_integrand *ig, int t, size_t n,
+                                 mc_run *run, uint64_t cell_hash, uint64_t first, uint64_t count,
+                                 double *out);
 /* The layout of technique t's rows (outer numbers, then the technique's). */
 static inline void mc_one_sample_layout(const mc_integrand *ig, int t, mc_sampler_layout *layout)
 {

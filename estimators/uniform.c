@@ -34,6 +34,13 @@ static void uniform_estimate(const mc_plan *plan, const mc_integrand *ig, size_t
     mc_estimate_mean(plan, ig, 0, n, run, out);
 }
 
+static bool uniform_estimate_replicates(const mc_plan *plan, const mc_integrand *ig, size_t n,
+                                        mc_run *run, uint64_t cell_hash, uint64_t first,
+                                        uint64_t count, double *out)
+{
+    return mc_estimate_mean_replicates(plan, ig, 0, n, run, cell_hash, first, count, out);
+}
+
 const mc_estimator_type mc_estimator_uniform = {
     .name = "uniform",
     .summary = "x uniform over the domain (technique 0): the basic estimator",
@@ -41,6 +48,7 @@ const mc_estimator_type mc_estimator_uniform = {
     .create = uniform_create,
     .bind = uniform_bind,
     .estimate = uniform_estimate,
+    .estimate_replicates = uniform_estimate_replicates,
     .variance_order = mc_variance_order_sampled,
     .takes_sampler = true,
 };

@@ -23,6 +23,13 @@
  *    occluder beside it (so every light sample traces a shadow ray): per
  *    pixel sample 1 camera ray; per light sample 1 shadow ray; per BRDF
  *    sample 1 BRDF ray, and 1 shadow ray exactly when it reaches the light.
+ * 5. Replicates in groups are replicates alone: for mis, importance and
+ *    uniform (under independent and sobol) on pixels of cornell-direct and
+ *    dof-spheres, RGB and one channel, the estimate_replicates hook gives
+ *    replicates 5..31 at n = 1, 3, 4, 7, 16 and 33 exactly the estimates,
+ *    counters and kept tail that seeding each (mc_run_seed) and
+ *    mc_run_estimate give them one by one; it takes them (true) exactly
+ *    when a group holds 2 replicates or more (n <= 32).
  * Deliberately wrong: another seed gives a different mean (so the equality
  * of 1 is not vacuous). */
 #include <math.h>
@@ -283,6 +290,68 @@ static void test_rays_per_sample(void)
           (unsigned long long)both.rays_shadow);
 }
 
+/* The kept tail of t, sorted, and how many values it saw, against u's. */
+static bool same_tail(mc_tail *t, mc_tail *u)
+{
+    const double *a = mc_tail_sort(t), *b = mc_tail_sort(u);
+    return t->seen == u->seen && t->count == u->count &&
+           !memcmp(a, b, t->count * sizeof *a);
+}
+
+static void test_grouped_replicates(const char *cell_spec, const char *est_spec)
+{
+    enum { FIRST = 5, COUNT = 27, TAIL = 16 };
+    mc_error err;
+    mc_integrand *ig = NULL;
+    mc_estimator *est = NULL;
+    mc_plan *plan = NULL;
+    char why[256];
+    if (mc_integrand_create(cell_spec, &ig, &err) || mc_estimator_create(est_spec, &est, &err) ||
+        mc_estimator_bind(est, ig, &plan, why, sizeof why) || !plan) {
+        check(false, "%s under %s binds", cell_spec, est_spec);
+        mc_estimator_free(est);
+        mc_integrand_free(ig);
+        return;
+    }
+    static const size_t ns[] = {1, 3, 4, 7, 16, 33};
+    size_t nv = (size_t)ig->n_values;
+    const uint64_t hash = 0x9e3779b97f4a7c15u;
+    for (size_t i = 0; i < sizeof ns / sizeof *ns; i++) {
+        size_t n = ns[i];
+        double grouped[COUNT * MC_MAX_VALUES], alone[COUNT * MC_MAX_VALUES];
+        mc_tail tails[2] = {{0}};
+        mc_run runs[2];
+        for (int r = 0; r < 2; r++) {
+            mc_tail_init(&tails[r], TAIL);
+            runs[r] = (mc_run){.scratch = mc_scratch_alloc(ig), .item = ig->item,
+                               .tail = &tails[r]};
+        }
+        bool took = est->type->estimate_replicates(plan, ig, n, &runs[0], hash, FIRST, COUNT,
+                                                   grouped);
+        for (uint64_t j = 0; j < COUNT; j++) {
+            mc_run_seed(&runs[1], hash, FIRST + j);
+            mc_run_estimate(est, plan, ig, n, &runs[1], alone + j * nv);
+        }
+        bool same = !memcmp(grouped, alone, COUNT * nv * sizeof *grouped) &&
+                    !memcmp(&runs[0].counters, &runs[1].counters, sizeof runs[0].counters) &&
+                    same_tail(&tails[0], &tails[1]);
+        bool expected = n <= MC_MAX_OUTER_BATCH / 2;
+        check(took == expected && (!took || same),
+              "%s under %s at n = %zu: estimate_replicates %s%s", cell_spec, est_spec, n,
+              took ? "takes replicates 5..31" : "declines",
+              took ? (same ? ", their estimates, counters and tail those of one by one"
+                           : ", and they differ from one by one")
+                   : "");
+        for (int r = 0; r < 2; r++) {
+            mc_scratch_free(runs[r].scratch);
+            mc_tail_free(&tails[r]);
+        }
+    }
+    mc_estimator_free_plan(plan);
+    mc_estimator_free(est);
+    mc_integrand_free(ig);
+}
+
 int main(void)
 {
     static const char *const scenes[] = {"cornell-direct", "dof-spheres", "motion-quad"};
@@ -295,5 +364,13 @@ int main(void)
     test_luminance_is_rgb();
     test_image_rays();
     test_rays_per_sample();
+    static const char *const cells[] = {"pixel:scene=cornell-direct,x=20,y=31",
+                                        "pixel:scene=dof-spheres,x=40,y=30,channel=g"};
+    static const char *const grouped[] = {"mis", "mis:sampler=sobol", "importance:technique=light",
+                                          "importance:technique=brdf,sampler=sobol", "uniform",
+                                          "uniform:sampler=pmj02"};
+    for (size_t c = 0; c < sizeof cells / sizeof *cells; c++)
+        for (size_t e = 0; e < sizeof grouped / sizeof *grouped; e++)
+            test_grouped_replicates(cells[c], grouped[e]);
     return check_summary();
 }

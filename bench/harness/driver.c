@@ -59,7 +59,7 @@ void mc_run_item(const mc_integrand *ig, const mc_estimator *est, const mc_plan 
         est->type->estimate_replicates(plan, ig, (size_t)n, run, cell_hash, first, count, values))
         return;
     for (uint64_t j = 0; j < count; j++) {
-        mc_rng_for_cell(&run->rng, cell_hash, item, first + j, MC_STREAM_SAMPLES);
+        mc_run_seed(run, cell_hash, first + j);
         if (aux)
             mc_rng_for_cell(&run->rng_aux, cell_hash, item, first + j, MC_STREAM_ROULETTE);
         mc_run_estimate(est, plan, ig, (size_t)n, run, values + j * (uint64_t)ig->n_values);
