@@ -202,8 +202,11 @@ size_t mc_alias_table_sample(const mc_alias_table *t, double u, double *pmf, dou
     /* the position within the part of the column that was chosen, only when
      * asked for: a light sampler asks for the bin alone */
     if (u_remapped) {
+        /* one division, its operands chosen by keep: a coin flip that a
+         * branch between two divisions mispredicted (the camera's filter
+         * table: dof-spheres render 192 to 175 ns a sample) */
         double p = t->prob[i];
-        *u_remapped = below_one(keep ? up / p : (up - p) / (1.0 - p));
+        *u_remapped = below_one(mc_select(keep, up, up - p) / mc_select(keep, p, 1.0 - p));
     }
     return bin;
 }

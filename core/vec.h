@@ -3,6 +3,9 @@
 #define MC_VEC_H
 
 #include <math.h>
+#include <stdbool.h>
+#include <stdint.h>
+#include <string.h>
 
 typedef struct mc_vec3 {
     double x, y, z;
@@ -36,6 +39,20 @@ static inline mc_vec3 mc_vec3_combine(mc_vec3 a, double x, mc_vec3 b, double y, 
  * SafeACos: rounding can push 1 - x*x below 0 or a cosine past 1. */
 static inline double mc_safe_sqrt(double x) { return sqrt(x > 0 ? x : 0); }
 static inline double mc_safe_acos(double x) { return acos(x < -1 ? -1 : (x > 1 ? 1 : x)); }
+/* c ? a : b by bit masks, not by branch, for a condition that is a coin flip
+ * (a random sample's), which a branch would mispredict: GCC makes a ternary
+ * of doubles a branch where its arms are computed apart. A loop of them
+ * vectorizes under AVX2 (GCC 12; not with SSE2's blends). */
+static inline double mc_select(bool c, double a, double b)
+{
+    uint64_t ab, bb, mask = 0u - (uint64_t)c;
+    memcpy(&ab, &a, sizeof ab);
+    memcpy(&bb, &b, sizeof bb);
+    uint64_t rb = (ab & mask) | (bb & ~mask);
+    double r;
+    memcpy(&r, &rb, sizeof r);
+    return r;
+}
 static inline double mc_clamp(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
 #endif

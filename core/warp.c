@@ -71,28 +71,6 @@ mc_vec3 mc_from_axis(mc_vec3 world, mc_vec3 axis)
     return mc_vec3_make(mc_vec3_dot(world, t), mc_vec3_dot(world, b), mc_vec3_dot(world, axis));
 }
 
-/* Shirley and Chiu 1997: concentric squares of [-1,1]^2 go to concentric
- * circles, each of the four wedges |x| > |y|, |y| >= |x| linearly in angle. The
- * map preserves area fractions and adjacency, so stratified u stay stratified.
- * Forced inline: the cosine hemisphere below lifts it, and a call would
- * return the point through memory. */
-__attribute__((always_inline)) static inline mc_vec2 disk_concentric(mc_vec2 u)
-{
-    double ox = 2.0 * u.x - 1.0, oy = 2.0 * u.y - 1.0;
-    if (ox == 0 && oy == 0)
-        return (mc_vec2){0.0, 0.0};
-    /* theta = pi/4 (oy/ox) is the turn (oy/ox)/8; in the top and bottom wedges
-     * theta = pi/2 - pi/4 (ox/oy), whose cos and sin are the sin and cos of
-     * the turn (ox/oy)/8 (both exact, so no rounding of pi/2 - t), and a
-     * turn in [-1/8, 1/8] needs no reduction */
-    if (fabs(ox) > fabs(oy)) {
-        mc_sincos t = mc_sincos_turns_reduced(0.125 * (oy / ox));
-        return (mc_vec2){ox * t.c, ox * t.s};
-    }
-    mc_sincos t = mc_sincos_turns_reduced(0.125 * (ox / oy));
-    return (mc_vec2){oy * t.s, oy * t.c};
-}
-
 /* ---- Hemispheres ------------------------------------------------------- */
 
 /* Hanrahan's naive map: (theta, phi) uniform on [0, pi/2] x [0, 2 pi] has
@@ -144,7 +122,7 @@ mc_vec2 mc_invert_hemisphere_uniform(mc_vec3 w)
  * op cache works in 64-byte windows) when unrelated code before it grew. */
 __attribute__((aligned(64))) mc_vec3 mc_sample_hemisphere_cosine(mc_vec2 u)
 {
-    mc_vec2 d = disk_concentric(u);
+    mc_vec2 d = mc_disk_concentric(u);
     double z = mc_safe_sqrt(1.0 - (d.x * d.x + d.y * d.y));
     return mc_vec3_make(d.x, d.y, z);
 }
@@ -223,8 +201,8 @@ mc_vec2 mc_invert_disk_polar(mc_vec2 p)
                      mc_azimuth_turns(mc_vec3_make(p.x, p.y, 0.0))};
 }
 
-/* Shirley and Chiu 1997 (disk_concentric above). */
-mc_vec2 mc_sample_disk_concentric(mc_vec2 u) { return disk_concentric(u); }
+/* Shirley and Chiu 1997 (mc_disk_concentric, warp.h). */
+mc_vec2 mc_sample_disk_concentric(mc_vec2 u) { return mc_disk_concentric(u); }
 
 /* Inverse: the wedge is the quarter of the angle a = atan2(y, x); a negative r
  * (left and bottom wedges) adds pi to the angle of the forward map. */

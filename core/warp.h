@@ -27,6 +27,7 @@
 
 #include <stddef.h>
 
+#include "core/trig.h"
 #include "core/vec.h"
 
 typedef struct mc_vec2 {
@@ -94,6 +95,32 @@ mc_vec2 mc_sample_disk_polar(mc_vec2 u);          /* r = sqrt(u0), phi = 2 pi u1
 mc_vec2 mc_invert_disk_polar(mc_vec2 p);
 mc_vec2 mc_sample_disk_concentric(mc_vec2 u);     /* Shirley and Chiu 1997 */
 mc_vec2 mc_invert_disk_concentric(mc_vec2 p);
+/* Shirley and Chiu 1997: concentric squares of [-1,1]^2 go to concentric
+ * circles, each of the four wedges |x| > |y|, |y| >= |x| linearly in angle. The
+ * map preserves area fractions and adjacency, so stratified u stay stratified.
+ * mc_sample_disk_concentric, inline (forced): the cosine hemisphere lifts it,
+ * a call would return the point through memory, and a loop of them over rows
+ * (the camera's lens, integrands/pixel/camera.c) vectorizes under AVX2. */
+__attribute__((always_inline)) static inline mc_vec2 mc_disk_concentric(mc_vec2 u)
+{
+    double ox = 2.0 * u.x - 1.0, oy = 2.0 * u.y - 1.0;
+    /* theta = pi/4 (oy/ox) is the turn (oy/ox)/8; in the top and bottom wedges
+     * theta = pi/2 - pi/4 (ox/oy), whose cos and sin are the sin and cos of
+     * the turn (ox/oy)/8 (both exact, so no rounding of pi/2 - t), and a
+     * turn in [-1/8, 1/8] needs no reduction. The wedge picks operands by
+     * bit masks, not by a branch, so that the camera's loop over rows
+     * vectorizes (AVX2); alone, a call costs 20.5 ns rather than the branch's
+     * 19.1 (bench_disk), and dof-spheres, whose BRDF samples call it one at
+     * a time (the cosine hemisphere), renders in the same time either way. */
+    bool wide = fabs(ox) > fabs(oy);
+    double radius = mc_select(wide, ox, oy);
+    mc_sincos t = mc_sincos_turns_reduced(0.125 * (mc_select(wide, oy, ox) / radius));
+    mc_vec2 p = {radius * mc_select(wide, t.c, t.s), radius * mc_select(wide, t.s, t.c)};
+    /* the centre (a 0 / 0 above) */
+    bool centre = ox == 0 && oy == 0;
+    return (mc_vec2){mc_select(centre, 0.0, p.x), mc_select(centre, 0.0, p.y)};
+}
+
 /* Rejection from the square, drawing pairs from next(state) until one lands in
  * the disk; *tries (if tries is not NULL) counts the pairs drawn (4/pi on
  * average). No inverse: it consumes a random count of uniforms. */

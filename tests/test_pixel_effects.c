@@ -37,8 +37,19 @@
  *    motion blur, no time dimension, no motion-blur BVH, and the occluder is
  *    built in its pose at that time (centred at x = 0, not -0.6: a ray toward
  *    (0, 0, 1.5) meets it, one toward (-0.6, 0, 1.5) does not).
+ * 9. Block camera rays: mc_pixel_first_hits (the rows' camera rays made in
+ *    stages over the block, camera.c, partly vectorized) gives every row the
+ *    same bits as mc_pixel_camera_ray and mc_pixel_first_hit of that row alone:
+ *    weight, time, wo, whether it hit, and the hit's point, normals, shape,
+ *    primitive, material and emitter; in every built-in scene under each
+ *    subset of its outer effects, and in two scenes with a moving camera, a
+ *    lens and a mitchell or a gaussian filter of two radii; for blocks of
+ *    1, 3, 37 and 64 rows (vector remainders) and 150 (more than one trace),
+ *    at random numbers and at 0, 1/2 (the lens centre) and the largest double
+ *    below 1.
  * Deliberately wrong cases: a layout line with a block missing does not match
- * (1), and the shadow-ray count with a third shape differs (5). */
+ * (1), the shadow-ray count with a third shape differs (5), and a block whose
+ * last row's numbers differ from the single ray's is told apart (9). */
 #include <math.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -475,6 +486,85 @@ static void test_closed_shutter(void)
           "toward x = 0 meets it: %d, toward x = -0.6: %d)", hits[0], hits[1]);
 }
 
+/* The outer numbers of row i: random, with 0, 1/2 and the largest double
+ * below 1 in some rows. */
+static double block_number(uint64_t *state, size_t i)
+{
+    *state = *state * 6364136223846793005ull + 1442695040888963407ull;
+    static const double edges[] = {0.0, 0.5, 0x1.fffffffffffffp-1};
+    if (i % 5 == 4)
+        return edges[(*state >> 33) % 3];
+    return (double)(*state >> 11) * 0x1.0p-53;
+}
+
+static bool same_bits(const void *a, const void *b, size_t n) { return memcmp(a, b, n) == 0; }
+
+/* Do the block's contexts equal the single rays' of the same numbers? */
+static bool block_matches(const mc_pixel_scene *ps, unsigned effects, int x, int y,
+                          const double *u, size_t stride, size_t count, const char *ctxs,
+                          const bool *hit)
+{
+    for (size_t i = 0; i < count; i++) {
+        const mc_pixel_ctx *b = (const mc_pixel_ctx *)(ctxs + i * MC_MAX_CTX);
+        mc_vec3 org, dir;
+        double weight, time;
+        mc_pixel_camera_ray(ps, effects, x, y, u + i * stride, &org, &dir, &weight, &time);
+        mc_pixel_ctx c;
+        mc_counters counters = {0};
+        bool single_hit = mc_pixel_first_hit(ps, org, dir, weight, time, &c, &counters);
+        if (single_hit != hit[i] || !same_bits(&b->weight, &weight, sizeof weight) ||
+            !same_bits(&b->time, &time, sizeof time) || !same_bits(&b->wo, &c.wo, sizeof c.wo))
+            return false;
+        if (single_hit &&
+            (!same_bits(&b->p, &c.p, sizeof c.p) || !same_bits(&b->ng, &c.ng, sizeof c.ng) ||
+             !same_bits(&b->ns, &c.ns, sizeof c.ns) || b->shape != c.shape ||
+             b->prim != c.prim || b->material != c.material || b->emitter != c.emitter))
+            return false;
+    }
+    return true;
+}
+
+static void test_block_rays(const char *scene, const mc_pixel_scene *ps)
+{
+    static const size_t counts[] = {1, 3, 37, 64, 150};
+    enum { MAX_ROWS = 150, STRIDE = 7 };
+    static double u[MAX_ROWS * STRIDE];
+    static _Alignas(16) char ctxs[MAX_ROWS * MC_MAX_CTX];
+    bool hit[MAX_ROWS];
+    const unsigned outer =
+        MC_EFFECT_ANTIALIASING | MC_EFFECT_DEPTH_OF_FIELD | MC_EFFECT_MOTION_BLUR;
+    uint64_t state = 1;
+    int sets = 0, bad = 0, rows = 0;
+    for (unsigned effects = 0; effects <= outer; effects++) {
+        if ((effects & ~outer) || (effects & ~ps->effects))
+            continue;
+        sets++;
+        for (size_t c = 0; c < sizeof counts / sizeof counts[0]; c++) {
+            int x = (int)((uint64_t)(c * 7919) % (uint64_t)ps->scene.xres);
+            int y = (int)((uint64_t)(c * 104729) % (uint64_t)ps->scene.yres);
+            for (size_t i = 0; i < counts[c] * STRIDE; i++)
+                u[i] = block_number(&state, i / STRIDE);
+            mc_counters counters = {0};
+            mc_pixel_first_hits(ps, effects, x, y, u, STRIDE, counts[c], ctxs, hit, &counters);
+            bad += !block_matches(ps, effects, x, y, u, STRIDE, counts[c], ctxs, hit) ||
+                   counters.rays_camera != counts[c];
+            rows += (int)counts[c];
+        }
+    }
+    check(bad == 0, "%s: %d blocks of camera rays (%d rows, %d outer effect sets) match the "
+                    "single rays bit for bit (%d differ)", scene, sets * 5, rows, sets, bad);
+    if (!strcmp(scene, "dof-spheres")) {
+        /* the last row made from other numbers than the single ray's */
+        mc_counters counters = {0};
+        for (size_t i = 0; i < 37 * STRIDE; i++)
+            u[i] = block_number(&state, i / STRIDE);
+        mc_pixel_first_hits(ps, ps->effects & outer, 5, 5, u, STRIDE, 37, ctxs, hit, &counters);
+        u[36 * STRIDE] = u[36 * STRIDE] < 0.5 ? u[36 * STRIDE] + 0.25 : u[36 * STRIDE] - 0.25;
+        check(!block_matches(ps, ps->effects & outer, 5, 5, u, STRIDE, 37, ctxs, hit),
+              "deliberately wrong: a block whose last row has other numbers is told apart");
+    }
+}
+
 int main(void)
 {
     mc_error err;
@@ -501,5 +591,44 @@ int main(void)
     test_removal();
     test_shadow_rule();
     test_closed_shutter();
+    static const char *const block_scenes[] = {"plane-quad", "cornell-direct", "veach-mis",
+                                               "dof-spheres", "motion-quad", "env-plane",
+                                               "many-lights", "sun-sky"};
+    for (size_t i = 0; i < sizeof block_scenes / sizeof block_scenes[0]; i++) {
+        const mc_pixel_scene *ps;
+        if (mc_pixel_scene_get(block_scenes[i], &ps, &err))
+            check(false, "%s: %s", block_scenes[i], err.msg);
+        else
+            test_block_rays(block_scenes[i], ps);
+    }
+    /* What the built-in scenes lack: a moving camera (with a lens and a
+     * moving shape), a mitchell filter, a gaussian of two radii. */
+    static const struct {
+        const char *name, *filter;
+    } block_filters[] = {
+        {"block-mitchell",
+         "PixelFilter \"mitchell\" \"float xradius\" [ 2 ] \"float yradius\" [ 1.5 ]"},
+        {"block-gaussian", "PixelFilter \"gaussian\" \"float xradius\" [ 1 ] "
+                           "\"float yradius\" [ 2.5 ] \"float sigma\" [ 0.6 ]"},
+    };
+    for (size_t i = 0; i < sizeof block_filters / sizeof block_filters[0]; i++) {
+        char *base = effect_scene(WITH_AA | WITH_DOF | WITH_MB | WITH_AREA | WITH_OCCLUDER);
+        char *text = NULL;
+        size_t len = 0;
+        FILE *f = open_memstream(&text, &len);
+        const char *look = strstr(base, "Camera "), *filter = strstr(base, "PixelFilter \"box\"");
+        fprintf(f, "%.*sActiveTransform EndTime\nTranslate 0.3 0 0\nActiveTransform All\n"
+                   "%.*s%s%s", (int)(look - base), base, (int)(filter - look), look,
+                block_filters[i].filter, filter + strlen("PixelFilter \"box\""));
+        fclose(f);
+        const mc_pixel_scene *ps = add_scene(block_filters[i].name, text);
+        if (ps) {
+            check(ps->scene.camera.moving && ps->scene.filter.kind != MC_FILTER_BOX,
+                  "%s: a moving camera and its filter", block_filters[i].name);
+            test_block_rays(block_filters[i].name, ps);
+        }
+        free(text);
+        free(base);
+    }
     return check_summary();
 }

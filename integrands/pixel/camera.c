@@ -13,10 +13,20 @@
 /* ---- the pixel filter ----------------------------------------------------- */
 
 /* pbrt-v4's Gaussian, g(x) - g(radius) and 0 beyond, without g's constant
- * factor (the weight f / (p int f) does not see it); cut = exp(-r^2/(2 s^2)). */
+ * factor (the weight f / (p int f) does not see it); cut = exp(-r^2/(2 s^2)).
+ * In three steps, the exponent, its exp and the rest, so that film_offsets
+ * runs each over a block of rows. */
+static double gaussian_exponent(double x, double sigma) { return -x * x / (2 * sigma * sigma); }
+static double gaussian_of_exp(double x, double e, double radius, double cut)
+{
+    /* max(0, e - cut) by a comparison, not fmax, which is a libm call on
+     * x86-64: the same number, e - cut being never -0 (e >= +0, x - x = +0) */
+    double g = e - cut;
+    return fabs(x) < radius ? (g > 0 ? g : 0.0) : 0.0;
+}
 static double gaussian_1d(double x, double sigma, double radius, double cut)
 {
-    return fabs(x) < radius ? fmax(0.0, exp(-x * x / (2 * sigma * sigma)) - cut) : 0.0;
+    return gaussian_of_exp(x, exp(gaussian_exponent(x, sigma)), radius, cut);
 }
 
 /* pbrt-v4's Mitchell1D at x in [-2, 2] (Mitchell and Netravali 1988). */
@@ -58,7 +68,7 @@ mc_status mc_pixel_filter_init(mc_pixel_scene *ps, mc_error *err)
         double r = f->radius[k];
         ps->filter_integral[k] = 2.0 * r;
         if (f->kind == MC_FILTER_GAUSSIAN)
-            ps->filter_cut[k] = exp(-r * r / (2 * f->sigma * f->sigma));
+            ps->filter_cut[k] = exp(gaussian_exponent(r, f->sigma));
         if (f->kind == MC_FILTER_BOX || !(r > 0))
             continue;
         /* Simpson's rule over [-r, r] with an even count divisible by 4, so the
@@ -102,39 +112,75 @@ void mc_pixel_filter_free(mc_pixel_scene *ps)
         mc_alias_table_free(&ps->filter_table[k]);
 }
 
-/* The film offset along axis k from u under a tabulated filter (gaussian,
- * mitchell), and its weight f / (p int f). */
-static double filter_sample_table(const mc_pixel_scene *ps, int k, double u, double *weight)
-{
-    double r = ps->scene.filter.radius[k];
-    /* A bin by the alias table, then uniformly within it. */
-    const mc_alias_table *t = &ps->filter_table[k];
-    double pmf, v;
-    size_t bin = mc_alias_table_sample(t, u, &pmf, &v);
-    double width = 2.0 * r / (double)t->n;
-    double o = -r + width * ((double)bin + v);
-    *weight = filter_1d(ps, k, o) * width / (pmf * ps->filter_integral[k]);
-    return o;
-}
+/* ---- camera rays ----------------------------------------------------------- */
 
-/* The film offset along axis k from u, and its weight f / (p int f): a box
- * (weight 1) and a zero radius here, inline, the tables apart. */
-static inline double filter_sample(const mc_pixel_scene *ps, int k, double u, double *weight)
+/* The camera rays of a block of rows are made in stages over the rows, each
+ * stage a loop of its own over arrays (structure of arrays): the rows' chains
+ * of long latency (divisions, square roots, exp calls) are independent, so a
+ * loop of one stage overlaps them across rows, and the element-wise stages
+ * vectorize: SSE2 two rows at a time, and camera_rays has an AVX2 clone
+ * (runtime dispatch, as core/rng.c), in which the lens's concentric map
+ * vectorizes too (its bit-mask selects need 64-bit lane blends, which SSE2
+ * lacks). Vector and scalar IEEE operations round alike and nothing is
+ * contracted into FMA (ISO C mode; AVX2 brings no FMA), so every row gets the
+ * same bits as a block of one, which is what mc_pixel_camera_ray is
+ * (tests/test_pixel_effects.c checks it). dof-spheres (gaussian filter, thin
+ * lens) at spp 256 -m 2 -t 1, medians of 11 runs: 212 ns a sample before,
+ * 195 with the stages and the branchless selects of the filter table and the
+ * concentric map (mc_select), 175 with the AVX2 clone. */
+enum { CAMERA_BLOCK = MC_MAX_OUTER_BATCH };
+
+typedef struct camera_block {
+    double u[5][CAMERA_BLOCK];      /* the outer numbers, a column per dimension */
+    double film[2][CAMERA_BLOCK];   /* the film offset per axis */
+    double weight[2][CAMERA_BLOCK]; /* its filter weight per axis */
+    double pmf[CAMERA_BLOCK];       /* the filter table's pmf of the offset's bin */
+    double time[CAMERA_BLOCK];      /* the shutter fraction */
+    double o[3][CAMERA_BLOCK];      /* the camera-space origin */
+    double d[3][CAMERA_BLOCK];      /* the camera-space direction */
+    double wo[3][CAMERA_BLOCK];     /* the world origin */
+    double wd[3][CAMERA_BLOCK];     /* the world direction, unit at the end */
+} camera_block;
+
+/* The film offsets along axis k from the column u of count rows, and their
+ * weights f / (p int f): a box samples uniformly (weight 1), gaussian and
+ * mitchell by their table, a bin by the alias table, then uniformly within it. */
+static void film_offsets(const mc_pixel_scene *ps, int k, const double *u, size_t count,
+                         double *offset, double *weight, double *pmf)
 {
     const mc_filter *f = &ps->scene.filter;
     double r = f->radius[k];
     if (!(r > 0)) {
-        *weight = 1.0;
-        return 0.0;
+        for (size_t i = 0; i < count; i++)
+            offset[i] = 0.0, weight[i] = 1.0;
+        return;
     }
     if (f->kind == MC_FILTER_BOX) {
-        *weight = 1.0;
-        return -r + 2.0 * r * u;
+        for (size_t i = 0; i < count; i++)
+            offset[i] = -r + 2.0 * r * u[i], weight[i] = 1.0;
+        return;
     }
-    return filter_sample_table(ps, k, u, weight);
+    const mc_alias_table *t = &ps->filter_table[k];
+    double width = 2.0 * r / (double)t->n;
+    for (size_t i = 0; i < count; i++) {
+        double v;
+        size_t bin = mc_alias_table_sample(t, u[i], &pmf[i], &v);
+        offset[i] = -r + width * ((double)bin + v);
+    }
+    if (f->kind == MC_FILTER_GAUSSIAN) {
+        for (size_t i = 0; i < count; i++)
+            weight[i] = gaussian_exponent(offset[i], f->sigma);
+        for (size_t i = 0; i < count; i++)
+            weight[i] = exp(weight[i]);
+        for (size_t i = 0; i < count; i++)
+            weight[i] = gaussian_of_exp(offset[i], weight[i], r, ps->filter_cut[k]);
+    } else
+        for (size_t i = 0; i < count; i++)
+            weight[i] = filter_1d(ps, k, offset[i]);
+    double integral = ps->filter_integral[k];
+    for (size_t i = 0; i < count; i++)
+        weight[i] = weight[i] * width / (pmf[i] * integral);
 }
-
-/* ---- camera rays ----------------------------------------------------------- */
 
 /* The shutter fraction of a time: where it lies in TransformTimes, clamped. */
 static double shutter_fraction(const mc_scene *s, double t)
@@ -143,49 +189,106 @@ static double shutter_fraction(const mc_scene *s, double t)
     return span > 0 ? mc_clamp((t - s->time_start) / span, 0.0, 1.0) : 0.0;
 }
 
+/* The camera rays of count (<= CAMERA_BLOCK) rows of u, stride apart, into
+ * b->wo, b->wd, b->weight[0] (the filter weight) and b->time. */
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void camera_rays(const mc_pixel_scene *ps, unsigned effects, int x, int y, const double *u,
+                        size_t stride, size_t count, camera_block *b)
+{
+    const mc_camera *cam = &ps->scene.camera;
+    bool film = effects & MC_EFFECT_ANTIALIASING, lens = effects & MC_EFFECT_DEPTH_OF_FIELD,
+         motion = effects & MC_EFFECT_MOTION_BLUR;
+    int dims = 2 * film + 2 * lens + motion;
+    for (int j = 0; j < dims; j++)
+        for (size_t i = 0; i < count; i++)
+            b->u[j][i] = u[i * stride + (size_t)j];
+    int k = 0;
+    if (film) {
+        for (int a = 0; a < 2; a++)
+            film_offsets(ps, a, b->u[a], count, b->film[a], b->weight[a], b->pmf);
+        for (size_t i = 0; i < count; i++)
+            b->weight[0][i] *= b->weight[1][i];
+        k += 2;
+    } else
+        for (size_t i = 0; i < count; i++)
+            b->film[0][i] = b->film[1][i] = 0.0, b->weight[0][i] = 1.0;
+
+    for (size_t i = 0; i < count; i++) {
+        double px = x + 0.5 + b->film[0][i], py = y + 0.5 + b->film[1][i];
+        double sx = ps->screen[0] + px / ps->scene.xres * ps->screen_span[0];
+        double sy = ps->screen[3] - py / ps->scene.yres * ps->screen_span[1];
+        b->d[0][i] = sx * ps->tan_half_fov, b->d[1][i] = sy * ps->tan_half_fov, b->d[2][i] = 1.0;
+    }
+    if (lens) {
+        const double *restrict u0 = b->u[k], *restrict u1 = b->u[k + 1];
+        double *restrict ox = b->o[0], *restrict oy = b->o[1], lens_radius = cam->lens_radius;
+        for (size_t i = 0; i < count; i++) {
+            mc_vec2 disk = mc_disk_concentric((mc_vec2){u0[i], u1[i]});
+            ox[i] = lens_radius * disk.x, oy[i] = lens_radius * disk.y;
+        }
+        for (size_t i = 0; i < count; i++)
+            b->o[2][i] = 0.0;
+        /* The pinhole ray (d.z = 1) reaches the focal plane at d * focal_distance. */
+        for (size_t i = 0; i < count; i++) {
+            mc_vec3 o = {b->o[0][i], b->o[1][i], b->o[2][i]};
+            mc_vec3 focus = mc_vec3_scale(mc_vec3_make(b->d[0][i], b->d[1][i], b->d[2][i]),
+                                          cam->focal_distance);
+            mc_vec3 d = mc_vec3_sub(focus, o), wo = mc_transform_point(&cam->camera_to_world, o);
+            b->d[0][i] = d.x, b->d[1][i] = d.y, b->d[2][i] = d.z;
+            b->wo[0][i] = wo.x, b->wo[1][i] = wo.y, b->wo[2][i] = wo.z;
+        }
+        k += 2;
+    } else
+        /* A pinhole ray leaves the camera-space origin, whose world image is
+         * the scene's constant (the same numbers as transforming (0, 0, 0)). */
+        for (size_t i = 0; i < count; i++)
+            b->wo[0][i] = ps->pinhole[0].x, b->wo[1][i] = ps->pinhole[0].y,
+            b->wo[2][i] = ps->pinhole[0].z;
+
+    for (size_t i = 0; i < count; i++)
+        b->time[i] = motion ? shutter_fraction(&ps->scene, cam->shutter_open +
+                                                               b->u[k][i] * (cam->shutter_close -
+                                                                             cam->shutter_open))
+                            : ps->shutter_static;
+    for (size_t i = 0; i < count; i++) {
+        mc_vec3 wd = mc_transform_vector(&cam->camera_to_world,
+                                         mc_vec3_make(b->d[0][i], b->d[1][i], b->d[2][i]));
+        b->wd[0][i] = wd.x, b->wd[1][i] = wd.y, b->wd[2][i] = wd.z;
+    }
+    if (cam->moving)
+        for (size_t i = 0; i < count; i++) {
+            double s = b->time[i];
+            if (!(s > 0))
+                continue;
+            mc_vec3 o = lens ? mc_vec3_make(b->o[0][i], b->o[1][i], b->o[2][i])
+                             : mc_vec3_make(0, 0, 0);
+            mc_vec3 d = mc_vec3_make(b->d[0][i], b->d[1][i], b->d[2][i]);
+            mc_vec3 wo = mc_vec3_make(b->wo[0][i], b->wo[1][i], b->wo[2][i]);
+            mc_vec3 wd = mc_vec3_make(b->wd[0][i], b->wd[1][i], b->wd[2][i]);
+            mc_vec3 wo1 = lens ? mc_transform_point(&cam->camera_to_world1, o) : ps->pinhole[1];
+            mc_vec3 wd1 = mc_transform_vector(&cam->camera_to_world1, mc_vec3_normalize(d));
+            wo = mc_vec3_add(mc_vec3_scale(wo, 1.0 - s), mc_vec3_scale(wo1, s));
+            wd = mc_vec3_add(mc_vec3_scale(mc_vec3_normalize(wd), 1.0 - s), mc_vec3_scale(wd1, s));
+            b->wo[0][i] = wo.x, b->wo[1][i] = wo.y, b->wo[2][i] = wo.z;
+            b->wd[0][i] = wd.x, b->wd[1][i] = wd.y, b->wd[2][i] = wd.z;
+        }
+    for (size_t i = 0; i < count; i++) {
+        mc_vec3 wd = mc_vec3_normalize(mc_vec3_make(b->wd[0][i], b->wd[1][i], b->wd[2][i]));
+        b->wd[0][i] = wd.x, b->wd[1][i] = wd.y, b->wd[2][i] = wd.z;
+    }
+}
+
 void mc_pixel_camera_ray(const mc_pixel_scene *ps, unsigned effects, int x, int y, const double *u,
                          mc_vec3 *org, mc_vec3 *dir, double *weight, double *time)
 {
-    const mc_camera *cam = &ps->scene.camera;
-    double ox = 0.0, oy = 0.0, wx = 1.0, wy = 1.0;
-    int k = 0;
-    if (effects & MC_EFFECT_ANTIALIASING) {
-        ox = filter_sample(ps, 0, u[k], &wx);
-        oy = filter_sample(ps, 1, u[k + 1], &wy);
-        k += 2;
-    }
-    double px = x + 0.5 + ox, py = y + 0.5 + oy;
-    double sx = ps->screen[0] + px / ps->scene.xres * ps->screen_span[0];
-    double sy = ps->screen[3] - py / ps->scene.yres * ps->screen_span[1];
-    mc_vec3 d = mc_vec3_make(sx * ps->tan_half_fov, sy * ps->tan_half_fov, 1.0);
-    /* A pinhole ray leaves the camera-space origin, whose world image is the
-     * scene's constant (the same numbers as transforming (0, 0, 0) here). */
-    mc_vec3 o = mc_vec3_make(0, 0, 0), wo = ps->pinhole[0];
-    bool lens = effects & MC_EFFECT_DEPTH_OF_FIELD;
-    if (lens) {
-        mc_vec2 disk = mc_sample_disk_concentric((mc_vec2){u[k], u[k + 1]});
-        /* The pinhole ray (d.z = 1) reaches the focal plane at d * focal_distance. */
-        mc_vec3 focus = mc_vec3_scale(d, cam->focal_distance);
-        o = mc_vec3_make(cam->lens_radius * disk.x, cam->lens_radius * disk.y, 0.0);
-        d = mc_vec3_sub(focus, o);
-        wo = mc_transform_point(&cam->camera_to_world, o);
-        k += 2;
-    }
-    double s = ps->shutter_static;
-    if (effects & MC_EFFECT_MOTION_BLUR)
-        s = shutter_fraction(&ps->scene,
-                             cam->shutter_open + u[k] * (cam->shutter_close - cam->shutter_open));
-    mc_vec3 wd = mc_transform_vector(&cam->camera_to_world, d);
-    if (cam->moving && s > 0) {
-        mc_vec3 wo1 = lens ? mc_transform_point(&cam->camera_to_world1, o) : ps->pinhole[1];
-        mc_vec3 wd1 = mc_transform_vector(&cam->camera_to_world1, mc_vec3_normalize(d));
-        wo = mc_vec3_add(mc_vec3_scale(wo, 1.0 - s), mc_vec3_scale(wo1, s));
-        wd = mc_vec3_add(mc_vec3_scale(mc_vec3_normalize(wd), 1.0 - s), mc_vec3_scale(wd1, s));
-    }
-    *org = wo;
-    *dir = mc_vec3_normalize(wd);
-    *weight = wx * wy;
-    *time = s;
+    camera_block b;
+    camera_rays(ps, effects, x, y, u, 0, 1, &b);
+    *org = mc_vec3_make(b.wo[0][0], b.wo[1][0], b.wo[2][0]);
+    *dir = mc_vec3_make(b.wd[0][0], b.wd[1][0], b.wd[2][0]);
+    *weight = b.weight[0][0];
+    *time = b.time[0];
 }
 
 /* The context of a camera ray along dir that hit `hit`. */
@@ -234,16 +337,17 @@ void mc_pixel_first_hits(const mc_pixel_scene *ps, unsigned effects, int x, int 
 {
     mc_rt_camera_ray rays[MC_MAX_OUTER_BATCH];
     mc_rt_hit hits[MC_MAX_OUTER_BATCH];
+    camera_block b;
     for (size_t start = 0; start < count; start += MC_MAX_OUTER_BATCH) {
         size_t m = count - start < MC_MAX_OUTER_BATCH ? count - start : MC_MAX_OUTER_BATCH;
+        camera_rays(ps, effects, x, y, u + start * stride, stride, m, &b);
         for (size_t i = 0; i < m; i++) {
             mc_pixel_ctx *c = (mc_pixel_ctx *)((char *)ctxs + (start + i) * MC_MAX_CTX);
-            mc_vec3 org;
-            mc_pixel_camera_ray(ps, effects, x, y, u + (start + i) * stride, &org, &rays[i].dir,
-                                &c->weight, &c->time);
-            rays[i].org[0] = (float)org.x, rays[i].org[1] = (float)org.y;
-            rays[i].org[2] = (float)org.z;
-            rays[i].time = c->time;
+            rays[i].dir = mc_vec3_make(b.wd[0][i], b.wd[1][i], b.wd[2][i]);
+            rays[i].org[0] = (float)b.wo[0][i], rays[i].org[1] = (float)b.wo[1][i];
+            rays[i].org[2] = (float)b.wo[2][i];
+            rays[i].time = c->time = b.time[i];
+            c->weight = b.weight[0][i];
             c->wo = mc_vec3_neg(rays[i].dir); /* also when it escapes */
         }
         counters->rays_camera += m;
