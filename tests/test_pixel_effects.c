@@ -41,7 +41,9 @@
  *    stages over the block, camera.c, partly vectorized) gives every row the
  *    same bits as mc_pixel_camera_ray and mc_pixel_first_hit of that row alone:
  *    weight, time, wo, whether it hit, and the hit's point, normals, shape,
- *    primitive, material and emitter; in every built-in scene under each
+ *    primitive, material and emitter; and mc_pixel_terms_rgb (the delta lights'
+ *    shadow rays of the block traced together) each hit row's term exactly as
+ *    mc_pixel_term_rgb of it alone, with as many shadow rays; in every built-in scene under each
  *    subset of its outer effects, and in two scenes with a moving camera, a
  *    lens and a mitchell or a gaussian filter of two radii; for blocks of
  *    1, 3, 37 and 64 rows (vector remainders) and 150 (more than one trace),
@@ -502,7 +504,7 @@ static bool same_bits(const void *a, const void *b, size_t n) { return memcmp(a,
 /* Do the block's contexts equal the single rays' of the same numbers? */
 static bool block_matches(const mc_pixel_scene *ps, unsigned effects, int x, int y,
                           const double *u, size_t stride, size_t count, const char *ctxs,
-                          const bool *hit)
+                          const bool *hit, double (*rgb)[3])
 {
     for (size_t i = 0; i < count; i++) {
         const mc_pixel_ctx *b = (const mc_pixel_ctx *)(ctxs + i * MC_MAX_CTX);
@@ -520,6 +522,11 @@ static bool block_matches(const mc_pixel_scene *ps, unsigned effects, int x, int
              !same_bits(&b->ns, &c.ns, sizeof c.ns) || b->shape != c.shape ||
              b->prim != c.prim || b->material != c.material || b->emitter != c.emitter))
             return false;
+        double term[3];
+        if (single_hit)
+            mc_pixel_term_rgb(ps, &c, term, &counters);
+        if (single_hit && !same_bits(rgb[i], term, sizeof term))
+            return false;
     }
     return true;
 }
@@ -531,6 +538,7 @@ static void test_block_rays(const char *scene, const mc_pixel_scene *ps)
     static double u[MAX_ROWS * STRIDE];
     static _Alignas(16) char ctxs[MAX_ROWS * MC_MAX_CTX];
     bool hit[MAX_ROWS];
+    double rgb[MAX_ROWS][3];
     const unsigned outer =
         MC_EFFECT_ANTIALIASING | MC_EFFECT_DEPTH_OF_FIELD | MC_EFFECT_MOTION_BLUR;
     uint64_t state = 1;
@@ -546,21 +554,33 @@ static void test_block_rays(const char *scene, const mc_pixel_scene *ps)
                 u[i] = block_number(&state, i / STRIDE);
             mc_counters counters = {0};
             mc_pixel_first_hits(ps, effects, x, y, u, STRIDE, counts[c], ctxs, hit, &counters);
-            bad += !block_matches(ps, effects, x, y, u, STRIDE, counts[c], ctxs, hit) ||
-                   counters.rays_camera != counts[c];
+            mc_counters single = {0};
+            for (size_t i = 0; i < counts[c]; i += MC_MAX_OUTER_BATCH)
+                mc_pixel_terms_rgb(ps, ctxs + i * MC_MAX_CTX, hit + i,
+                                   counts[c] - i < MC_MAX_OUTER_BATCH ? counts[c] - i
+                                                                      : MC_MAX_OUTER_BATCH,
+                                   rgb + i, &counters);
+            for (size_t i = 0; i < counts[c]; i++)
+                if (hit[i])
+                    mc_pixel_term_rgb(ps, (const mc_pixel_ctx *)(ctxs + i * MC_MAX_CTX),
+                                      (double[3]){0}, &single);
+            bad += !block_matches(ps, effects, x, y, u, STRIDE, counts[c], ctxs, hit, rgb) ||
+                   counters.rays_camera != counts[c] ||
+                   counters.rays_shadow != single.rays_shadow;
             rows += (int)counts[c];
         }
     }
     check(bad == 0, "%s: %d blocks of camera rays (%d rows, %d outer effect sets) match the "
-                    "single rays bit for bit (%d differ)", scene, sets * 5, rows, sets, bad);
+                    "single rays bit for bit, contexts and terms (%d differ)", scene, sets * 5, rows, sets, bad);
     if (!strcmp(scene, "dof-spheres")) {
         /* the last row made from other numbers than the single ray's */
         mc_counters counters = {0};
         for (size_t i = 0; i < 37 * STRIDE; i++)
             u[i] = block_number(&state, i / STRIDE);
         mc_pixel_first_hits(ps, ps->effects & outer, 5, 5, u, STRIDE, 37, ctxs, hit, &counters);
+        mc_pixel_terms_rgb(ps, ctxs, hit, 37, rgb, &counters);
         u[36 * STRIDE] = u[36 * STRIDE] < 0.5 ? u[36 * STRIDE] + 0.25 : u[36 * STRIDE] - 0.25;
-        check(!block_matches(ps, ps->effects & outer, 5, 5, u, STRIDE, 37, ctxs, hit),
+        check(!block_matches(ps, ps->effects & outer, 5, 5, u, STRIDE, 37, ctxs, hit, rgb),
               "deliberately wrong: a block whose last row has other numbers is told apart");
     }
 }

@@ -360,42 +360,66 @@ void mc_pixel_first_hits(const mc_pixel_scene *ps, unsigned effects, int x, int 
     }
 }
 
-void mc_pixel_term_rgb(const mc_pixel_scene *ps, const mc_pixel_ctx *ctx, double rgb[3],
-                       mc_counters *counters)
+void mc_pixel_terms_rgb(const mc_pixel_scene *ps, const void *ctxs, const bool *hit,
+                        size_t count, double (*rgb)[3], mc_counters *counters)
 {
-    rgb[0] = rgb[1] = rgb[2] = 0.0;
-    if (ctx->emitter >= 0) {
+    for (size_t i = 0; i < count; i++) {
+        const mc_pixel_ctx *ctx = (const mc_pixel_ctx *)((const char *)ctxs + i * MC_MAX_CTX);
+        rgb[i][0] = rgb[i][1] = rgb[i][2] = 0.0;
+        if (!hit[i] || ctx->emitter < 0)
+            continue;
         const mc_emitter *e = &ps->lights.emitters[ctx->emitter];
         if (e->twosided || mc_vec3_dot(mc_emitter_normal(e, ctx->p), ctx->wo) > 0)
             for (int c = 0; c < 3; c++)
-                rgb[c] += e->L[c];
+                rgb[i][c] += e->L[c];
     }
-    const mc_material *m = &ctx->mat;
-    for (size_t i = 0; i < ps->scene.n_point_lights; i++) {
-        const mc_point_light *pl = &ps->scene.point_lights[i];
-        mc_vec3 wi;
-        double dist, e[3];
-        if (!mc_delta_light_incident(pl, ctx->p, &wi, &dist, e))
-            continue;
-        double cos_s = mc_vec3_dot(ctx->ns, wi);
-        if (cos_s <= 0)
-            continue;
-        double f[3];
-        mc_brdf_eval(m, ctx->ns, ctx->wo, wi, f);
-        if (f[0] == 0 && f[1] == 0 && f[2] == 0)
-            continue;
-        if ((ps->effects & MC_EFFECT_OCCLUDERS) &&
-            mc_pixel_shadow_needed(ps, ctx->shape, ps->scene.n_shapes + i)) {
+    /* Light by light, so each row still sums its lights in their order. */
+    for (size_t l = 0; l < ps->scene.n_point_lights; l++) {
+        const mc_point_light *pl = &ps->scene.point_lights[l];
+        mc_rt_segment segments[MC_MAX_OUTER_BATCH];
+        double shadowed[MC_MAX_OUTER_BATCH][3]; /* the term of each, unless blocked */
+        size_t which[MC_MAX_OUTER_BATCH], rays = 0;
+        for (size_t i = 0; i < count; i++) {
+            if (!hit[i])
+                continue;
+            const mc_pixel_ctx *ctx = (const mc_pixel_ctx *)((const char *)ctxs + i * MC_MAX_CTX);
+            mc_vec3 wi;
+            double dist, e[3];
+            if (!mc_delta_light_incident(pl, ctx->p, &wi, &dist, e))
+                continue;
+            double cos_s = mc_vec3_dot(ctx->ns, wi);
+            if (cos_s <= 0)
+                continue;
+            double f[3];
+            mc_brdf_eval(&ctx->mat, ctx->ns, ctx->wo, wi, f);
+            if (f[0] == 0 && f[1] == 0 && f[2] == 0)
+                continue;
+            double term[3];
+            for (int c = 0; c < 3; c++)
+                term[c] = f[c] * e[c] * cos_s;
+            if (!(ps->effects & MC_EFFECT_OCCLUDERS) ||
+                !mc_pixel_shadow_needed(ps, ctx->shape, ps->scene.n_shapes + l)) {
+                for (int c = 0; c < 3; c++)
+                    rgb[i][c] += term[c];
+                continue;
+            }
             /* A distant light's shadow ray ends beyond everything. */
             mc_vec3 y = pl->kind == MC_DELTA_DISTANT
                             ? mc_vec3_add(ctx->p, mc_vec3_scale(wi, ps->far))
                             : pl->position;
-            float target[3] = {(float)y.x, (float)y.y, (float)y.z};
-            counters->rays_shadow++;
-            if (mc_rt_occluded_at(&ps->rt, mc_pixel_origin(ctx, wi), target, ctx->time))
-                continue;
+            mc_rt_segment *g = &segments[rays];
+            memcpy(g->org, mc_pixel_origin(ctx, wi), sizeof g->org);
+            g->target[0] = (float)y.x, g->target[1] = (float)y.y, g->target[2] = (float)y.z;
+            g->time = ctx->time;
+            memcpy(shadowed[rays], term, sizeof term);
+            which[rays++] = i;
         }
-        for (int c = 0; c < 3; c++)
-            rgb[c] += f[c] * e[c] * cos_s;
+        bool blocked[MC_MAX_OUTER_BATCH];
+        counters->rays_shadow += rays;
+        mc_rt_occluded_many(&ps->rt, rays, segments, blocked);
+        for (size_t j = 0; j < rays; j++)
+            if (!blocked[j])
+                for (int c = 0; c < 3; c++)
+                    rgb[which[j]][c] += shadowed[j][c];
     }
 }

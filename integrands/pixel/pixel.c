@@ -161,10 +161,10 @@ static void trace_direction(const pixel_data *d, const mc_pixel_ctx *c, mc_vec3 
 /* ---- the outer stage ------------------------------------------------------- */
 
 /* The outer result *r of a camera sample of filter weight `weight` whose ray
- * hit (context c filled) or escaped; written in place, which spares the
- * caller a copy of the returned struct. */
+ * hit (context c filled, rgb its term, mc_pixel_terms_rgb) or escaped;
+ * written in place, which spares the caller a copy of the returned struct. */
 static void shade_camera_sample(const pixel_data *d, bool hit, double weight, mc_pixel_ctx *c,
-                                mc_outer_result *r, mc_counters *counters)
+                                const double rgb[3], mc_outer_result *r)
 {
     const mc_pixel_scene *ps = d->ps;
     r->term[3] = 0.0; /* past R, G, B: zero, as an initializer leaves it */
@@ -177,8 +177,6 @@ static void shade_camera_sample(const pixel_data *d, bool hit, double weight, mc
             r->term[k] = weight * le[k];
         return;
     }
-    double rgb[3];
-    mc_pixel_term_rgb(ps, c, rgb, counters);
     for (int k = 0; k < 3; k++)
         r->term[k] = weight * rgb[k];
     const mc_material *m = &c->mat;
@@ -198,8 +196,11 @@ static mc_outer_result camera_stage(const mc_integrand *ig, int px, int py, cons
     double weight, time;
     mc_pixel_camera_ray(d->ps, d->effects, px, py, u, &org, &dir, &weight, &time);
     bool hit = mc_pixel_first_hit(d->ps, org, dir, weight, time, c, counters);
+    double rgb[3];
+    if (hit)
+        mc_pixel_term_rgb(d->ps, c, rgb, counters);
     mc_outer_result r;
-    shade_camera_sample(d, hit, weight, c, &r, counters);
+    shade_camera_sample(d, hit, weight, c, rgb, &r);
     return r;
 }
 
@@ -219,7 +220,8 @@ static mc_outer_result pixel_outer(const mc_integrand *ig, uint64_t item, const 
                         counters);
 }
 
-/* The outer stage of count rows (d_outer > 0), their camera rays together. */
+/* The outer stage of count rows (d_outer > 0), their camera rays together,
+ * and their delta lights' shadow rays. */
 static void pixel_outer_many(const mc_integrand *ig, uint64_t item, const double *u,
                              size_t stride, size_t count, void *ctxs, mc_outer_result *results,
                              mc_counters *counters)
@@ -229,9 +231,11 @@ static void pixel_outer_many(const mc_integrand *ig, uint64_t item, const double
     bool hit[MC_MAX_OUTER_BATCH];
     mc_pixel_first_hits(d->ps, d->effects, (int)(item % (uint64_t)width),
                         (int)(item / (uint64_t)width), u, stride, count, ctxs, hit, counters);
+    double rgb[MC_MAX_OUTER_BATCH][3];
+    mc_pixel_terms_rgb(d->ps, ctxs, hit, count, rgb, counters);
     for (size_t i = 0; i < count; i++) {
         mc_pixel_ctx *c = (mc_pixel_ctx *)((char *)ctxs + i * MC_MAX_CTX);
-        shade_camera_sample(d, hit[i], c->weight, c, &results[i], counters);
+        shade_camera_sample(d, hit[i], c->weight, c, rgb[i], &results[i]);
     }
 }
 

@@ -81,12 +81,21 @@ void mc_pixel_first_hits(const mc_pixel_scene *ps, unsigned effects, int x, int 
                          const double *u, size_t stride, size_t count, void *ctxs, bool *hit,
                          mc_counters *counters);
 
-/* The outer term in RGB, before the filter weight: Le of the hit surface
- * toward the camera plus each delta light's f Ip cos / r^2 V (f L cos V from a
- * distant light) (a shadow ray
- * only where the occluder rule asks for one, pixel_scene.c). */
-void mc_pixel_term_rgb(const mc_pixel_scene *ps, const mc_pixel_ctx *ctx, double rgb[3],
-                       mc_counters *counters);
+/* The outer terms in RGB of count (<= MC_MAX_OUTER_BATCH) rows whose camera
+ * rays hit (hit[i]; the others get 0), in the contexts ctxs + i * MC_MAX_CTX,
+ * before the filter weight: Le of the hit surface toward the camera plus each
+ * delta light's f Ip cos / r^2 V (f L cos V from a distant light), a shadow
+ * ray only where the occluder rule asks for one (pixel_scene.c), the block's
+ * shadow rays toward one light traced together (mc_rt_occluded_many). */
+void mc_pixel_terms_rgb(const mc_pixel_scene *ps, const void *ctxs, const bool *hit,
+                        size_t count, double (*rgb)[3], mc_counters *counters);
+/* ... of one row that hit. */
+static inline void mc_pixel_term_rgb(const mc_pixel_scene *ps, const mc_pixel_ctx *ctx,
+                                     double rgb[3], mc_counters *counters)
+{
+    const bool hit = true;
+    mc_pixel_terms_rgb(ps, ctx, &hit, 1, (double (*)[3])rgb, counters);
+}
 
 /* The filter integral and tables (camera.c). */
 mc_status mc_pixel_filter_init(mc_pixel_scene *ps, mc_error *err);
