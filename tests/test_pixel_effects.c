@@ -570,8 +570,10 @@ static void test_block_rays(const char *scene, const mc_pixel_scene *ps)
             rows += (int)counts[c];
         }
     }
-    check(bad == 0, "%s: %d blocks of camera rays (%d rows, %d outer effect sets) match the "
-                    "single rays bit for bit, contexts and terms (%d differ)", scene, sets * 5, rows, sets, bad);
+    check(bad == 0,
+          "%s: %d blocks of camera rays (%d rows, %d outer effect sets) match the single rays "
+          "bit for bit, contexts and terms (%d differ)",
+          scene, sets * 5, rows, sets, bad);
     if (!strcmp(scene, "dof-spheres")) {
         /* the last row made from other numbers than the single ray's */
         mc_counters counters = {0};
