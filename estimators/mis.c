@@ -329,11 +329,11 @@ static void weighted_sum(const mis_plan *pl, const mc_integrand *ig, int i, cons
     }
 }
 
-/* weighted_sum for the one sample of a row in its context ctx (x in
- * s->x, density p_i, values f): the same sums, without the batch's arrays. */
+/* weighted_sum for the one sample of a row in its context ctx (point x,
+ * density p_i, values f): the same sums, without the batch's arrays. */
 static inline void weighted_one(const mis_plan *pl, const mc_integrand *ig, const void *ctx,
-                                int i, const size_t *n_i, double p_i, const double *f,
-                                mc_run *run, double *sums)
+                                int i, const size_t *n_i, const double *x, double p_i,
+                                const double *f, mc_run *run, double *sums)
 {
     size_t nv = (size_t)ig->n_values;
     if (!adds_anything(p_i, f, nv))
@@ -342,8 +342,7 @@ static inline void weighted_one(const mis_plan *pl, const mc_integrand *ig, cons
     for (int k = 0; k < pl->count; k++) {
         double p = p_i;
         if (k != i)
-            ig->techniques[pl->technique[k]].pdf(ig, ctx, run->scratch->x, 1, &p,
-                                                 &run->counters);
+            ig->techniques[pl->technique[k]].pdf(ig, ctx, x, 1, &p, &run->counters);
         q[k] = (double)n_i[k] * p;
     }
     double w = mis_weight(pl->heuristic, q, pl->count, i, pl->beta, pl->alpha);
@@ -367,8 +366,9 @@ typedef struct mis_rows {
 } mis_rows;
 
 /* The pending rows' outer stages in one call (a pixel's camera rays of every
- * technique, and of every replicate of the group, together), then each row's
- * inner sample in its own context, in row order, into its replicate's sums. */
+ * technique, and of every replicate of the group, together), then their
+ * inner samples (mc_run_inner_rows: a pixel's shadow rays together), each
+ * row in its own context, weighed in row order into its replicate's sums. */
 static void mis_flush(const mis_plan *pl, const mc_integrand *ig, const size_t *n_i,
                       mis_rows *rows, mc_run *run, mis_sums *sums)
 {
@@ -376,24 +376,29 @@ static void mis_flush(const mis_plan *pl, const mc_integrand *ig, const size_t *
     if (m == 0)
         return;
     double outer[MC_MAX_OUTER_BATCH * MC_MAX_DIM_OUTER];
-    for (size_t j = 0; j < m; j++)
+    int technique[MC_MAX_OUTER_BATCH];
+    const double *inner[MC_MAX_OUTER_BATCH];
+    for (size_t j = 0; j < m; j++) {
         memcpy(outer + j * d, rows->u[j], d * sizeof *outer);
+        technique[j] = pl->technique[rows->technique[j]];
+        inner[j] = rows->u[j] + d;
+    }
     mc_outer_result results[MC_MAX_OUTER_BATCH];
     mc_run_outer_many(ig, run, outer, d, m, results);
+    mc_inner_rows made;
+    mc_run_inner_rows(ig, run, results, m, technique, inner, &made);
+    size_t n = 0;
     for (size_t j = 0; j < m; j++) {
         const mc_outer_result *r = &results[j];
         mis_sums *mine = &sums[rows->replicate[j]];
-        void *ctx = mc_run_ctx(run, j);
         for (size_t v = 0; v < nv; v++)
             mine->term[v] += r->term[v];
         if (r->inner_zero)
             continue;
         int i = rows->technique[j];
-        const mc_technique *tech = &ig->techniques[pl->technique[i]];
-        double p_i, f[MC_MAX_VALUES];
-        tech->sample(ig, ctx, rows->u[j] + d, 1, run->scratch->x, &p_i, &run->counters);
-        ig->eval(ig, ctx, run->scratch->x, 1, f, &run->counters);
-        weighted_one(pl, ig, ctx, i, n_i, p_i, f, run, mine->sum[i]);
+        weighted_one(pl, ig, made.ctx[n], i, n_i, run->scratch->x + n * (size_t)ig->dim_x,
+                     made.pdf[n], made.f + n * nv, run, mine->sum[i]);
+        n++;
     }
     rows->count = rows->used = 0;
 }
@@ -505,12 +510,11 @@ static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, 
             mc_outer_result r = mc_run_outer(ig, run, s->u);
             for (size_t v = 0; v < nv; v++)
                 sums.term[v] += r.term[v];
-            if (r.inner_zero)
-                continue;
-            double p_i, f[MC_MAX_VALUES];
-            tech->sample(ig, s->ctx, s->u, 1, s->x, &p_i, c);
-            ig->eval(ig, s->ctx, s->x, 1, f, c);
-            weighted_one(pl, ig, s->ctx, i, n_i, p_i, f, run, sum);
+            const double *inner = s->u;
+            mc_inner_rows made;
+            mc_run_inner_rows(ig, run, &r, 1, &pl->technique[i], &inner, &made);
+            if (made.count)
+                weighted_one(pl, ig, made.ctx[0], i, n_i, s->x, made.pdf[0], made.f, run, sum);
         }
     }
     mis_finish(pl, ig, n, n_i, &sums, out);

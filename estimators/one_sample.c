@@ -9,6 +9,29 @@
 #include <stdlib.h>
 #include <string.h>
 
+void mc_run_inner_rows(const mc_integrand *ig, mc_run *run, const mc_outer_result *results,
+                       size_t m, const int *technique, const double *const *u,
+                       mc_inner_rows *rows)
+{
+    mc_scratch *s = run->scratch;
+    size_t dim_x = (size_t)ig->dim_x, nv = (size_t)ig->n_values, n = 0;
+    for (size_t j = 0; j < m; j++) {
+        if (results[j].inner_zero)
+            continue;
+        const void *ctx = ig->d_outer > 0 ? mc_run_ctx(run, j) : s->ctx;
+        ig->techniques[technique[j]].sample(ig, ctx, u[j], 1, s->x + n * dim_x, &rows->pdf[n],
+                                            &run->counters);
+        rows->ctx[n++] = ctx;
+    }
+    rows->count = n;
+    if (ig->eval_rows) {
+        ig->eval_rows(ig, rows->ctx, s->x, n, rows->f, &run->counters);
+        return;
+    }
+    for (size_t i = 0; i < n; i++)
+        ig->eval(ig, rows->ctx[i], s->x + i * dim_x, 1, rows->f + i * nv, &run->counters);
+}
+
 const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u, size_t count,
                                   mc_run *run)
 {
@@ -40,7 +63,8 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
     size_t stride = (size_t)mc_one_sample_dims(ig, t);
     c->outer += count;
     /* Outer stages by blocks (mc_run_outer_many: a pixel's camera rays
-     * together), then each row's inner sample in its own context. */
+     * together), then the block's inner samples, each row in its own context
+     * (mc_run_inner_rows: its shadow rays together). */
     mc_outer_result results[MC_MAX_OUTER_BATCH];
     size_t block = ig->d_outer > 0 ? MC_MAX_OUTER_BATCH : 1;
     for (size_t start = 0; start < count; start += block) {
@@ -49,21 +73,27 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
             mc_run_outer_many(ig, run, u + start * stride, stride, m, results);
         else
             results[0] = mc_run_outer(ig, run, u + start * stride);
+        int technique[MC_MAX_OUTER_BATCH];
+        const double *inner[MC_MAX_OUTER_BATCH];
+        for (size_t i = 0; i < m; i++) {
+            technique[i] = t;
+            inner[i] = u + (start + i) * stride + ig->d_outer;
+        }
+        mc_inner_rows made;
+        mc_run_inner_rows(ig, run, results, m, technique, inner, &made);
+        size_t n = 0;
         for (size_t i = start; i < start + m; i++) {
-            const double *row = u + i * stride;
             const mc_outer_result *r = &results[i - start];
-            void *ctx = ig->d_outer > 0 ? mc_run_ctx(run, i - start) : s->ctx;
             double *value = values + i * k;
             for (size_t j = 0; j < k; j++)
                 value[j] = r->term[j];
-            if (!r->inner_zero) {
-                double f[MC_MAX_VALUES], pdf;
-                tech->sample(ig, ctx, row + ig->d_outer, 1, s->x, &pdf, c);
-                ig->eval(ig, ctx, s->x, 1, f, c);
-                if (pdf > 0)
-                    for (size_t j = 0; j < k; j++)
-                        value[j] += f[j] / pdf;
-            }
+            if (r->inner_zero)
+                continue;
+            double pdf = made.pdf[n];
+            const double *f = made.f + n++ * k;
+            if (pdf > 0)
+                for (size_t j = 0; j < k; j++)
+                    value[j] += f[j] / pdf;
         }
     }
     return values;

@@ -13,6 +13,26 @@
 const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u, size_t count,
                                   mc_run *run);
 
+/* The inner samples of the m rows of a block whose outer stages have run,
+ * results[m] (row j in context mc_run_ctx(run, j), or with an outer stage
+ * that takes no numbers, m = 1, in run->scratch->ctx): row j's sample of
+ * technique technique[j] at its inner numbers u[j], row by row, then f of all
+ * of them in one eval_rows call when the integrand has one (a pixel's shadow
+ * rays together), else row by row; rows whose inner_zero is set are left
+ * out. The rows made, in row order, are rows->count; the n-th has its point
+ * at run->scratch->x + n * dim_x, its context, density and values in
+ * rows->ctx[n], rows->pdf[n] and rows->f + n * n_values. Each row's numbers
+ * and counts are those of its sample and eval alone. */
+typedef struct mc_inner_rows {
+    size_t count;
+    const void *ctx[MC_MAX_OUTER_BATCH];
+    double pdf[MC_MAX_OUTER_BATCH];
+    double f[MC_MAX_OUTER_BATCH * MC_MAX_VALUES];
+} mc_inner_rows;
+void mc_run_inner_rows(const mc_integrand *ig, mc_run *run, const mc_outer_result *results,
+                       size_t m, const int *technique, const double *const *u,
+                       mc_inner_rows *rows);
+
 /* Add the sums of count samples' values (n_values components each,
  * interleaved) to sums[n_values]; samples with a NaN/Inf component are
  * counted in run->counters.nonfinite and kept in the sum, so that they show in

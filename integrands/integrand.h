@@ -138,6 +138,14 @@ struct mc_integrand {
     /* f[count * n_values], the components of point i at f[i * n_values]. */
     void (*eval)(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
                  double *f, mc_counters *counters);
+    /* Optional, with an outer stage: f of count (<= MC_MAX_OUTER_BATCH) rows,
+     * each in a context of its own, row i's point x[i * dim_x ..] in context
+     * ctxs[i] and its values at f[i * n_values]; each row's values and counts
+     * exactly what eval(ig, ctxs[i], x + i * dim_x, 1, ...) gives it (a pixel
+     * traces the rows' shadow rays together). NULL: estimators call eval row
+     * by row. */
+    void (*eval_rows)(const mc_integrand *ig, const void *const *ctxs, const double *x,
+                      size_t count, double *f, mc_counters *counters);
     int n_techniques;
     mc_technique techniques[MC_MAX_TECHNIQUES];
     /* What each bit of mc_technique.misses stands for ("directions that

@@ -30,6 +30,12 @@
  *    counters and kept tail that seeding each (mc_run_seed) and
  *    mc_run_estimate give them one by one; it takes them (true) exactly
  *    when a group holds 2 replicates or more (n <= 32).
+ * 6. A block's inner stage is its rows': under mis, importance and uniform on
+ *    pixels of five scenes (a lens, motion blur, an environment, a pixel
+ *    without antialiasing), the integrand with eval_rows (the block's shadow
+ *    rays together) gives replicates 3..11 at n = 1 to 100, grouped and one
+ *    by one, exactly the estimates, counters and kept tail of the same
+ *    integrand without it (eval row by row).
  * Deliberately wrong: another seed gives a different mean (so the equality
  * of 1 is not vacuous). */
 #include <math.h>
@@ -298,21 +304,39 @@ static bool same_tail(mc_tail *t, mc_tail *u)
            !memcmp(a, b, t->count * sizeof *a);
 }
 
+/* The integrand of cell_spec, the estimator of est_spec and their plan; false
+ * (a failed check, nothing left to free) when they do not bind. */
+static bool bind_cell(const char *cell_spec, const char *est_spec, mc_integrand **ig,
+                      mc_estimator **est, mc_plan **plan)
+{
+    mc_error err;
+    char why[256];
+    *ig = NULL, *est = NULL, *plan = NULL;
+    if (mc_integrand_create(cell_spec, ig, &err) || mc_estimator_create(est_spec, est, &err) ||
+        mc_estimator_bind(*est, *ig, plan, why, sizeof why) || !*plan) {
+        check(false, "%s under %s binds", cell_spec, est_spec);
+        mc_estimator_free(*est);
+        mc_integrand_free(*ig);
+        return false;
+    }
+    return true;
+}
+
+static void free_cell(mc_integrand *ig, mc_estimator *est, mc_plan *plan)
+{
+    mc_estimator_free_plan(plan);
+    mc_estimator_free(est);
+    mc_integrand_free(ig);
+}
+
 static void test_grouped_replicates(const char *cell_spec, const char *est_spec)
 {
     enum { FIRST = 5, COUNT = 27, TAIL = 16 };
-    mc_error err;
-    mc_integrand *ig = NULL;
-    mc_estimator *est = NULL;
-    mc_plan *plan = NULL;
-    char why[256];
-    if (mc_integrand_create(cell_spec, &ig, &err) || mc_estimator_create(est_spec, &est, &err) ||
-        mc_estimator_bind(est, ig, &plan, why, sizeof why) || !plan) {
-        check(false, "%s under %s binds", cell_spec, est_spec);
-        mc_estimator_free(est);
-        mc_integrand_free(ig);
+    mc_integrand *ig;
+    mc_estimator *est;
+    mc_plan *plan;
+    if (!bind_cell(cell_spec, est_spec, &ig, &est, &plan))
         return;
-    }
     static const size_t ns[] = {1, 3, 4, 7, 16, 33};
     size_t nv = (size_t)ig->n_values;
     const uint64_t hash = 0x9e3779b97f4a7c15u;
@@ -347,9 +371,69 @@ static void test_grouped_replicates(const char *cell_spec, const char *est_spec)
             mc_tail_free(&tails[r]);
         }
     }
-    mc_estimator_free_plan(plan);
-    mc_estimator_free(est);
-    mc_integrand_free(ig);
+    free_cell(ig, est, plan);
+}
+
+/* Replicates FIRST.. of ig under plan at n, grouped (estimate_replicates,
+ * where it takes them) or one by one, into out, with their counters and tail. */
+enum { ROWS_FIRST = 3, ROWS_COUNT = 9, ROWS_TAIL = 16 };
+static void replicates_of(const mc_estimator *est, const mc_plan *plan, const mc_integrand *ig,
+                          size_t n, bool grouped, double *out, mc_counters *counters,
+                          mc_tail *tail)
+{
+    const uint64_t hash = 0x2545f4914f6cdd1du;
+    mc_tail_init(tail, ROWS_TAIL);
+    mc_run run = {.scratch = mc_scratch_alloc(ig), .item = ig->item, .tail = tail};
+    if (!grouped || !est->type->estimate_replicates ||
+        !est->type->estimate_replicates(plan, ig, n, &run, hash, ROWS_FIRST, ROWS_COUNT, out))
+        for (uint64_t j = 0; j < ROWS_COUNT; j++) {
+            mc_run_seed(&run, hash, ROWS_FIRST + j);
+            mc_run_estimate(est, plan, ig, n, &run, out + j * (size_t)ig->n_values);
+        }
+    *counters = run.counters;
+    mc_scratch_free(run.scratch);
+}
+
+/* The inner stage of a block of rows (mc_run_inner_rows through the pixel's
+ * eval_rows, their shadow rays together) against the same rows one by one
+ * (the same integrand without eval_rows: eval row by row): the same
+ * estimates, counters and tail, bit for bit, grouped and alone. Returns the
+ * shadow rays traced. */
+static uint64_t test_rows_block(const char *cell_spec, const char *est_spec)
+{
+    mc_integrand *ig;
+    mc_estimator *est;
+    mc_plan *plan;
+    uint64_t shadow_rays = 0;
+    if (!bind_cell(cell_spec, est_spec, &ig, &est, &plan))
+        return 0;
+    check(ig->eval_rows != NULL, "%s has eval_rows", cell_spec);
+    mc_integrand row_by_row = *ig; /* shares ig's data; not freed */
+    row_by_row.eval_rows = NULL;
+    static const size_t ns[] = {1, 4, 16, 33, 100};
+    size_t nv = (size_t)ig->n_values;
+    for (size_t i = 0; i < sizeof ns / sizeof *ns; i++)
+        for (int grouped = 0; grouped < 2; grouped++) {
+            double block[ROWS_COUNT * MC_MAX_VALUES], rows[ROWS_COUNT * MC_MAX_VALUES];
+            mc_counters block_counters, rows_counters;
+            mc_tail block_tail, rows_tail;
+            replicates_of(est, plan, ig, ns[i], grouped, block, &block_counters, &block_tail);
+            replicates_of(est, plan, &row_by_row, ns[i], grouped, rows, &rows_counters,
+                          &rows_tail);
+            bool same = !memcmp(block, rows, ROWS_COUNT * nv * sizeof *block) &&
+                        !memcmp(&block_counters, &rows_counters, sizeof block_counters) &&
+                        same_tail(&block_tail, &rows_tail);
+            check(same,
+                  "%s under %s at n = %zu%s: the block's eval_rows gives the estimates, "
+                  "counters and tail of eval row by row (%llu shadow rays)",
+                  cell_spec, est_spec, ns[i], grouped ? ", grouped" : "",
+                  (unsigned long long)block_counters.rays_shadow);
+            shadow_rays += block_counters.rays_shadow;
+            mc_tail_free(&block_tail);
+            mc_tail_free(&rows_tail);
+        }
+    free_cell(ig, est, plan);
+    return shadow_rays;
 }
 
 int main(void)
@@ -372,5 +456,18 @@ int main(void)
     for (size_t c = 0; c < sizeof cells / sizeof *cells; c++)
         for (size_t e = 0; e < sizeof grouped / sizeof *grouped; e++)
             test_grouped_replicates(cells[c], grouped[e]);
+    static const char *const block_cells[] = {
+        "pixel:scene=cornell-direct,x=20,y=31", "pixel:scene=dof-spheres,x=40,y=30,channel=g",
+        "pixel:scene=motion-quad,x=24,y=34", "pixel:scene=veach-mis,x=30,y=20",
+        "pixel:scene=sun-sky,x=26,y=22", "pixel:scene=cornell-direct,x=20,y=31,spp=1"};
+    static const char *const block_ests[] = {"mis", "mis:sampler=sobol", "importance",
+                                             "importance:technique=brdf", "uniform"};
+    for (size_t c = 0; c < sizeof block_cells / sizeof *block_cells; c++) {
+        uint64_t shadow_rays = 0;
+        for (size_t e = 0; e < sizeof block_ests / sizeof *block_ests; e++)
+            shadow_rays += test_rows_block(block_cells[c], block_ests[e]);
+        check(shadow_rays > 0, "%s: the blocks traced shadow rays (%llu)", block_cells[c],
+              (unsigned long long)shadow_rays);
+    }
     return check_summary();
 }

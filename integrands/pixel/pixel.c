@@ -316,50 +316,68 @@ static double visibility(const pixel_data *d, const mc_pixel_ctx *c, const doubl
     return mc_rt_occluded_at(&d->ps->rt, org, target, c->time) ? 0.0 : 1.0;
 }
 
-/* Points are evaluated in blocks whose shadow rays are traced together
- * (mc_rt_occluded_many): a call of count > 1 shares one context (splitting's
- * k inner samples of a camera sample, or a fixed context's batch), so its
- * shadow rays leave one point, coherent; a call of one point traces its ray
- * alone, as visibility() does. */
+/* f of count (<= EVAL_BLOCK) points, point i in context cs[i] (NULL: the
+ * camera ray escaped, f = 0), their shadow rays traced together
+ * (mc_rt_occluded_many; a block of one ray goes through rtcOccluded1, as
+ * visibility() traces it). The points of one context (splitting's k inner
+ * samples of a camera sample, a fixed context's batch) leave one point,
+ * coherent; the rows of a block of camera samples (eval_rows) leave nearby
+ * points of one pixel. */
 enum { EVAL_BLOCK = 64 };
+_Static_assert((int)EVAL_BLOCK >= (int)MC_MAX_OUTER_BATCH, "eval_rows takes one block");
 
+static void eval_block(const pixel_data *d, const mc_pixel_ctx *const *cs, const double *x,
+                       size_t count, double *f, mc_counters *counters)
+{
+    mc_rt_segment segments[EVAL_BLOCK];
+    size_t which[EVAL_BLOCK];
+    bool blocked[EVAL_BLOCK];
+    size_t rays = 0;
+    for (size_t i = 0; i < count; i++) {
+        const double *xi = x + i * MC_PIXEL_DIM_X;
+        const mc_pixel_ctx *c = cs[i];
+        if (!c) {
+            f[3 * i] = f[3 * i + 1] = f[3 * i + 2] = 0.0;
+            continue;
+        }
+        if (contribution(d, c, xi, f + 3 * i) && shadow_needed(d, c, xi)) {
+            shadow_segment(c, xi, segments[rays].org, segments[rays].target);
+            segments[rays].time = c->time;
+            which[rays++] = i;
+        }
+    }
+    if (rays == 0)
+        return;
+    counters->rays_shadow += rays;
+    mc_rt_occluded_many(&d->ps->rt, rays, segments, blocked);
+    for (size_t j = 0; j < rays; j++)
+        if (blocked[j])
+            for (int k = 0; k < 3; k++)
+                f[3 * which[j] + k] *= 0.0; /* V = 0, as visibility() multiplies */
+}
+
+/* The points of one context, a block at a time. */
 static void pixel_eval(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
                        double *f, mc_counters *counters)
 {
-    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *cs[EVAL_BLOCK];
     const mc_pixel_ctx *c = context(ig, ctx);
-    if (!c) {
-        for (size_t i = 0; i < 3 * count; i++)
-            f[i] = 0.0;
-        return;
-    }
-    if (count == 1) { /* the ray alone, without a block's arrays */
-        if (contribution(d, c, x, f) && visibility(d, c, x, counters) == 0.0)
-            for (int k = 0; k < 3; k++)
-                f[k] *= 0.0;
-        return;
-    }
+    for (size_t i = 0; i < EVAL_BLOCK && i < count; i++)
+        cs[i] = c;
     for (size_t start = 0; start < count; start += EVAL_BLOCK) {
         size_t m = count - start < EVAL_BLOCK ? count - start : EVAL_BLOCK;
-        mc_rt_segment segments[EVAL_BLOCK];
-        size_t which[EVAL_BLOCK];
-        bool blocked[EVAL_BLOCK];
-        size_t rays = 0;
-        for (size_t i = start; i < start + m; i++) {
-            const double *xi = x + i * MC_PIXEL_DIM_X;
-            if (contribution(d, c, xi, f + 3 * i) && shadow_needed(d, c, xi)) {
-                shadow_segment(c, xi, segments[rays].org, segments[rays].target);
-                segments[rays].time = c->time;
-                which[rays++] = i;
-            }
-        }
-        counters->rays_shadow += rays;
-        mc_rt_occluded_many(&d->ps->rt, rays, segments, blocked);
-        for (size_t j = 0; j < rays; j++)
-            if (blocked[j])
-                for (int k = 0; k < 3; k++)
-                    f[3 * which[j] + k] *= 0.0; /* V = 0, as visibility() multiplies */
+        eval_block(data_of(ig), cs, x + start * MC_PIXEL_DIM_X, m, f + 3 * start, counters);
     }
+}
+
+/* One point a row, each in its row's context, in one block. */
+static void pixel_eval_rows(const mc_integrand *ig, const void *const *ctxs, const double *x,
+                            size_t count, double *f, mc_counters *counters)
+{
+    const mc_pixel_ctx *cs[EVAL_BLOCK];
+    for (size_t i = 0; i < count; i++)
+        cs[i] = context(ig, ctxs[i]);
+    eval_block(data_of(ig), cs, x, count, f, counters);
 }
 
 static void pixel_eval_cheap(const mc_integrand *ig, const void *ctx, const double *x,
@@ -817,6 +835,7 @@ static mc_status pixel_create(const mc_spec *spec, mc_integrand *ig, mc_error *e
     ig->measure = 2.0 * pi;
     ig->dim_x = MC_PIXEL_DIM_X;
     ig->eval = pixel_eval;
+    ig->eval_rows = pixel_eval_rows;
     int n = 0;
     bool env = ps->scene.has_environment;
     if (ps->lights.n > 0 || env) {

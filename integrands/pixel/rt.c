@@ -641,10 +641,15 @@ bool mc_rt_occluded_at(const mc_rt *rt, const float org[3], const float target[3
  * the rays splitting:k=16,technique=light traced, runs of consecutive shadow
  * rays of at most 64, one thread's CPU time; Embree 3.13, 2 shared cores):
  * cornell-direct 1.33e7 rays/s one by one through rtcOccluded1, 2.44e7 through
- * rtcOccluded1M (1.84x); killeroo-simple 6.74e6 and 8.67e6 (1.29x). A single
- * ray goes through rtcOccluded1, so one-point calls (importance, mis with a
- * camera stage) trace as before. Blocks of at most MAX_BATCH rays keep the
- * stream on the stack. */
+ * rtcOccluded1M (1.84x); killeroo-simple 6.74e6 and 8.67e6 (1.29x). The
+ * shadow rays of a block of camera samples (a pixel's eval_rows, under mis
+ * and importance) leave nearby points of one pixel and gain too: the replay
+ * benchmark's render / replay ratio, one thread, two runs each, rose from
+ * 0.72-0.73 to 0.77-0.80 on cornell-direct under mis, 0.68-0.79 to 0.91-0.92
+ * under importance:technique=light, 0.54-0.55 to 0.55-0.59 and 0.63-0.64 to
+ * 0.68 on killeroo-simple, 0.61-0.65 to 0.67 and 0.68-0.69 to 0.79-0.80 on
+ * motion-quad. A single ray goes through rtcOccluded1. Blocks of at most
+ * MAX_BATCH rays keep the stream on the stack. */
 void mc_rt_occluded_many(const mc_rt *rt, size_t n, const mc_rt_segment *segments, bool *blocked)
 {
     struct RTCIntersectContext context;
