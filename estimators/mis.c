@@ -471,7 +471,8 @@ static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, 
     mc_mis_allocate(n, pl->fraction, pl->count, n_i);
     mis_sums sums = {0};
     if (ig->outer && ig->d_outer > 0) {
-        mis_rows rows = {0};
+        mis_rows rows;
+        rows.count = rows.used = 0; /* the rest is written before it is read */
         mis_draw(pl, plan, ig, n_i, run, &rows, &sums, 0);
         mis_flush(pl, ig, n_i, &rows, run, &sums);
         mis_finish(pl, ig, n, n_i, &sums, out);
@@ -555,7 +556,13 @@ static bool mis_estimate_replicates(const mc_plan *plan, const mc_integrand *ig,
                                     mc_run *run, uint64_t cell_hash, uint64_t first,
                                     uint64_t count, double *out)
 {
-    mis_group gr = {.pl = (const mis_plan *)plan, .ig = ig, .n = n};
+    /* Only what is read before it is written: the rows' counts (each
+     * replicate's sums are cleared as it is drawn). Zeroing the whole group,
+     * 19 KB, for every pixel took 4% of killeroo-simple's render (perf, spp 4
+     * -m 2, memset called from here). */
+    mis_group gr;
+    gr.pl = (const mis_plan *)plan, gr.ig = ig, gr.n = n;
+    gr.rows.count = gr.rows.used = 0;
     mc_mis_allocate(n, gr.pl->fraction, gr.pl->count, gr.n_i);
     return mc_run_replicate_groups(ig, n, run, cell_hash, first, count, mis_group_draw,
                                    mis_group_finish, &gr, out);
