@@ -29,9 +29,12 @@
  *     through rtcIntersect1 and, in blocks of 64, through rtcIntersect1M with
  *     the coherent flag, as the renderer traces them (mc_rt_intersect_many).
  *
- * Usage: bench_replay [SOURCE_ROOT] [--quick]; MCVAR_BENCH_QUICK=1 also
- * selects the quick mode (fewer samples, one timing run, no killeroo in the
- * batching tables): a smoke run. */
+ * Usage: bench_replay [SOURCE_ROOT] [--quick | --full]; MCVAR_BENCH_QUICK=1
+ * also selects the quick mode (fewer samples, one timing run, no killeroo in
+ * the batching tables): a smoke run. killeroo-simple renders at --spp 4 -m 2
+ * by default, to keep the run short; --full renders it as `mcvar render`'s
+ * headline figure does, at --spp 16 -m 4 (54 M rays, 2.2 GB of recorded
+ * rays, about two minutes more). */
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -370,9 +373,12 @@ int main(int argc, char **argv)
 {
     const char *root = ".";
     bool quick = getenv("MCVAR_BENCH_QUICK") && strcmp(getenv("MCVAR_BENCH_QUICK"), "0");
+    bool full = false;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--quick"))
             quick = true;
+        else if (!strcmp(argv[i], "--full"))
+            full = true;
         else
             root = argv[i];
     }
@@ -385,7 +391,13 @@ int main(int argc, char **argv)
     const char *estimators[] = {"mis", "importance:technique=light"};
     /* Small scenes (64 x 64 and less) get more samples than killeroo (700 x 700). */
     const run_config small = {quick ? 4 : 64, 2, quick ? 1 : 2};
-    const run_config large = {quick ? 2 : 4, 2, quick ? 1 : 2};
+    const run_config large = quick  ? (run_config){2, 2, 1}
+                             : full ? (run_config){16, 4, 1}
+                                    : (run_config){4, 2, 2};
+    if (killeroo)
+        printf("killeroo-simple at --spp %llu -m %llu, the others at --spp %llu -m %llu\n",
+               (unsigned long long)large.spp, (unsigned long long)large.replicates,
+               (unsigned long long)small.spp, (unsigned long long)small.replicates);
     printf("%-16s %-28s %s %-4s %10s %12s %12s %7s\n", "scene", "estimator", "t", "time", "rays",
            "render/s", "replay/s", "ratio");
     int status = 0;
