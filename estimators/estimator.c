@@ -204,27 +204,36 @@ mc_sampler *mc_run_sampler(mc_run *run, const mc_plan *plan, int slot,
 }
 
 bool mc_run_replicate_groups(const mc_integrand *ig, size_t n, mc_run *run, uint64_t cell_hash,
-                             uint64_t first, uint64_t count,
-                             void (*draw)(void *state, mc_run *run, size_t k),
+                             const uint64_t *items, size_t n_items, uint64_t first,
+                             uint64_t count, void (*draw)(void *state, mc_run *run, size_t k),
                              void (*finish)(void *state, mc_run *run, size_t g, double *out),
                              void *state, double *out)
 {
     uint64_t group = ig->outer && ig->d_outer > 0 ? MC_MAX_OUTER_BATCH / n : 0;
     if (group < 2)
         return false;
+    /* At n = 1 a group of one job is a lone row, which an integrand may trace
+     * apart from a block (a pixel: rtcIntersect1, which on a triangle's edge
+     * can pick the other triangle than rtcIntersect1M does): there each item
+     * keeps its own groups, as its cell's, so that a lone row of the one is a
+     * lone row of the other. From n = 2 every block holds 2 rows or more. */
+    size_t runs = n >= 2 ? 1 : n_items;
+    uint64_t jobs = (uint64_t)(n_items / runs) * count;
     size_t nv = (size_t)ig->n_values;
-    for (uint64_t j = 0; j < count;) {
-        uint64_t end = ((first + j) / group + 1) * group - first;
-        if (end > count)
-            end = count;
-        size_t g = (size_t)(end - j);
-        for (size_t k = 0; k < g; k++) {
-            mc_run_seed(run, cell_hash, first + j + k);
-            draw(state, run, k);
+    for (size_t r = 0; r < runs; r++)
+        for (uint64_t q = 0; q < jobs;) {
+            uint64_t end = ((first + q) / group + 1) * group - first;
+            if (end > jobs)
+                end = jobs;
+            size_t g = (size_t)(end - q);
+            for (size_t k = 0; k < g; k++) {
+                run->item = items[r + (q + k) / count];
+                mc_run_seed(run, cell_hash, first + (q + k) % count);
+                draw(state, run, k);
+            }
+            finish(state, run, g, out + (r * jobs + q) * nv);
+            q = end;
         }
-        finish(state, run, g, out + j * nv);
-        j = end;
-    }
     return true;
 }
 

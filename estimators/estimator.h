@@ -85,16 +85,17 @@ typedef struct mc_estimator_type {
      * component from the same samples. Called through mc_run_estimate. */
     void (*estimate)(const mc_plan *plan, const mc_integrand *ig, size_t n, mc_run *run,
                      double *out);
-    /* Optional: replicates first..first+count-1 of item run->item, each seeded
-     * as mc_run_item seeds it (mc_run_seed), into out[j * ig->n_values]:
-     * exactly the estimates `estimate` gives them one by one, with their work
-     * shared (mis, importance and uniform: the camera rays of several
-     * replicates in one block, through mc_run_replicate_groups). False, with
-     * nothing done, where there is nothing to share: mc_run_item then runs
-     * them one by one. Only for a type without uses_aux_stream. */
+    /* Optional: replicates first..first+count-1 of each of the n_items items
+     * items[p], each seeded as mc_run_items seeds it (mc_run_seed with its
+     * item), into out[(p * count + j) * ig->n_values]: exactly the estimates
+     * `estimate` gives them one by one, with their work shared (mis,
+     * importance and uniform: the camera rays of several replicates, and of
+     * several pixels, in one block, through mc_run_replicate_groups). False,
+     * with nothing done, where there is nothing to share: mc_run_items then
+     * runs them one by one. Only for a type without uses_aux_stream. */
     bool (*estimate_replicates)(const mc_plan *plan, const mc_integrand *ig, size_t n,
-                                mc_run *run, uint64_t cell_hash, uint64_t first,
-                                uint64_t count, double *out);
+                                mc_run *run, uint64_t cell_hash, const uint64_t *items,
+                                size_t n_items, uint64_t first, uint64_t count, double *out);
     void (*destroy)(mc_estimator *est); /* frees est->params; may be NULL */
     /* The theory of the convergence test: the order s of Var(n) ~ n^s of this
      * plan on ig around n, NaN when unknown. -1 for a mean of independent
@@ -193,7 +194,7 @@ static inline void mc_run_fill(mc_run *run, mc_sampler *s, uint64_t start, size_
 }
 
 /* Seed run->rng for replicate `replicate` of item run->item of the cell whose
- * seed hash is cell_hash: the one rule for the sample stream, of mc_run_item
+ * seed hash is cell_hash: the one rule for the sample stream, of mc_run_items
  * and of every estimate_replicates alike. */
 static inline void mc_run_seed(mc_run *run, uint64_t cell_hash, uint64_t replicate)
 {
@@ -201,20 +202,26 @@ static inline void mc_run_seed(mc_run *run, uint64_t cell_hash, uint64_t replica
 }
 
 /* For an estimate_replicates whose estimates draw n rows each and run an
- * outer stage per row: replicates first..first+count-1 of run->item in groups
- * of MC_MAX_OUTER_BATCH / n, so that a group's outer stages fit one
- * mc_run_outer_many call (a pixel's camera rays in one block). A group runs
- * from one multiple of its size to the next, so the blocks do not depend on
- * where a chunk of replicates starts, and so not on the threads. Each
- * replicate k of a group (0-based) is seeded (mc_run_seed), then drawn by
- * draw(state, run, k), which must take its numbers exactly as its estimate
- * alone would; after the group's last, finish(state, run, g, out) runs the
- * group's g replicates and writes their estimates to out[k * n_values].
+ * outer stage per row: the jobs (item items[p], replicate first + j), p
+ * major, in groups of MC_MAX_OUTER_BATCH / n consecutive jobs, so that a
+ * group's outer stages fit one mc_run_outer_many call (a pixel's camera rays
+ * in one block, with those of the next pixels when a pixel has few rows). Job
+ * q (0-based) is in group (first + q) / size, so for one item a group runs
+ * from one multiple of its size to the next, and the blocks do not depend on
+ * where a chunk of replicates starts, nor so on the threads; for several
+ * items (a tile's pixels, first 0) they depend on the list alone. Each job k
+ * of a group (0-based) is seeded (run->item its item, mc_run_seed), then drawn
+ * by draw(state, run, k), which must take its numbers exactly as its estimate
+ * alone would and note run->item for its rows; after the group's last,
+ * finish(state, run, g, out) runs the group's g jobs and writes their
+ * estimates to out[k * n_values]. At n = 1 each item keeps its own groups,
+ * as its cell's: a group of one job there is a lone row, which an integrand
+ * may trace apart from a block (a pixel: rtcIntersect1, not rtcIntersect1M).
  * False, with nothing done, unless the outer stage takes numbers (d_outer >
- * 0) and a group holds 2 replicates or more. */
+ * 0) and a group holds 2 jobs or more. */
 bool mc_run_replicate_groups(const mc_integrand *ig, size_t n, mc_run *run, uint64_t cell_hash,
-                             uint64_t first, uint64_t count,
-                             void (*draw)(void *state, mc_run *run, size_t k),
+                             const uint64_t *items, size_t n_items, uint64_t first,
+                             uint64_t count, void (*draw)(void *state, mc_run *run, size_t k),
                              void (*finish)(void *state, mc_run *run, size_t g, double *out),
                              void *state, double *out);
 
@@ -246,19 +253,19 @@ static inline void *mc_run_ctx(mc_run *run, size_t i)
 }
 
 /* The outer stage of count (<= MC_MAX_OUTER_BATCH) rows of u, stride numbers
- * apart, into the contexts mc_run_ctx(run, i) and results[i]; only for
- * d_outer > 0. The same results as mc_run_outer row by row; an integrand
- * with outer_many does them together. */
-static inline void mc_run_outer_many(const mc_integrand *ig, mc_run *run, const double *u,
-                                     size_t stride, size_t count, mc_outer_result *results)
+ * apart, row i of item items[i], into the contexts mc_run_ctx(run, i) and
+ * results[i]; only for d_outer > 0. The same results as mc_run_outer row by
+ * row; an integrand with outer_many does them together. */
+static inline void mc_run_outer_many(const mc_integrand *ig, mc_run *run, const uint64_t *items,
+                                     const double *u, size_t stride, size_t count,
+                                     mc_outer_result *results)
 {
     if (ig->outer_many) {
-        ig->outer_many(ig, run->item, u, stride, count, run->scratch->ctx, results,
-                       &run->counters);
+        ig->outer_many(ig, items, u, stride, count, run->scratch->ctx, results, &run->counters);
         return;
     }
     for (size_t i = 0; i < count; i++)
-        results[i] = ig->outer(ig, run->item, u + i * stride, mc_run_ctx(run, i), &run->counters);
+        results[i] = ig->outer(ig, items[i], u + i * stride, mc_run_ctx(run, i), &run->counters);
 }
 
 #endif

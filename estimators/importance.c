@@ -59,12 +59,13 @@ static void importance_estimate(const mc_plan *plan, const mc_integrand *ig, siz
 }
 
 static bool importance_estimate_replicates(const mc_plan *plan, const mc_integrand *ig, size_t n,
-                                           mc_run *run, uint64_t cell_hash, uint64_t first,
-                                           uint64_t count, double *out)
+                                           mc_run *run, uint64_t cell_hash, const uint64_t *items,
+                                           size_t n_items, uint64_t first, uint64_t count,
+                                           double *out)
 {
     const importance_plan *pl = (const importance_plan *)plan;
-    return mc_estimate_mean_replicates(plan, ig, pl->technique, n, run, cell_hash, first, count,
-                                       out);
+    return mc_estimate_mean_replicates(plan, ig, pl->technique, n, run, cell_hash, items, n_items,
+                                       first, count, out);
 }
 
 const mc_estimator_type mc_estimator_importance = {

@@ -355,20 +355,22 @@ typedef struct mis_sums {
     double sum[MC_MAX_TECHNIQUES][MC_MAX_VALUES], term[MC_MAX_VALUES];
 } mis_sums;
 
-/* Rows of the staged outer path (mis_draw), not yet run: each row's
- * replicate (in its group), technique and numbers, in s->u at their
+/* Rows of the staged outer path (mis_draw), not yet run: each row's item,
+ * replicate (its job in the group), technique and numbers, in s->u at their
  * technique's stride. */
 typedef struct mis_rows {
     size_t count, used; /* rows (<= MC_MAX_OUTER_BATCH) and the numbers of s->u they take */
+    uint64_t item[MC_MAX_OUTER_BATCH];
     size_t replicate[MC_MAX_OUTER_BATCH];
     int technique[MC_MAX_OUTER_BATCH];
     const double *u[MC_MAX_OUTER_BATCH];
 } mis_rows;
 
 /* The pending rows' outer stages in one call (a pixel's camera rays of every
- * technique, and of every replicate of the group, together), then their
- * inner samples (mc_run_inner_rows: a pixel's shadow rays together), each
- * row in its own context, weighed in row order into its replicate's sums. */
+ * technique, and of every replicate and pixel of the group, together), then
+ * their inner samples (mc_run_inner_rows: a pixel's shadow rays together),
+ * each row in its own context, weighed in row order into its replicate's
+ * sums. */
 static void mis_flush(const mis_plan *pl, const mc_integrand *ig, const size_t *n_i,
                       mis_rows *rows, mc_run *run, mis_sums *sums)
 {
@@ -384,7 +386,7 @@ static void mis_flush(const mis_plan *pl, const mc_integrand *ig, const size_t *
         inner[j] = rows->u[j] + d;
     }
     mc_outer_result results[MC_MAX_OUTER_BATCH];
-    mc_run_outer_many(ig, run, outer, d, m, results);
+    mc_run_outer_many(ig, run, rows->item, outer, d, m, results);
     mc_inner_rows made;
     mc_run_inner_rows(ig, run, results, m, technique, inner, &made);
     size_t n = 0;
@@ -404,11 +406,11 @@ static void mis_flush(const mis_plan *pl, const mc_integrand *ig, const size_t *
 }
 
 /* With an outer stage that takes numbers (a pixel): the rows of replicate
- * `replicate` (its run->rng seeded) are drawn exactly as row by row (each
- * technique's sampler made before its first row, its numbers filled in
- * blocks of MC_MAX_OUTER_BATCH rows from row 0), but their outer stages wait
- * in rows, to run across techniques and replicates up to MC_MAX_OUTER_BATCH
- * rows a call: at n = 16 under two techniques and four replicates one call of
+ * `replicate` of item run->item (its run->rng seeded) are drawn exactly as
+ * row by row (each technique's sampler made before its first row, its
+ * numbers filled in blocks of MC_MAX_OUTER_BATCH rows from row 0), but their
+ * outer stages wait in rows, to run across techniques, replicates and items
+ * up to MC_MAX_OUTER_BATCH rows a call: at n = 16 under two techniques and four replicates one call of
  * 64 camera rays rather than eight of 8. Embree's cost per camera ray falls
  * steeply with the call's size (killeroo-simple, perf: about 115 ns a ray in
  * calls of 2, 42 in calls of 8, 25 in calls of 32). */
@@ -437,6 +439,7 @@ static void mis_draw(const mis_plan *pl, const mc_plan *plan, const mc_integrand
             c->outer += m;
             c->dims += m * dims;
             for (size_t j = 0; j < m; j++) {
+                rows->item[rows->count] = run->item;
                 rows->replicate[rows->count] = replicate;
                 rows->technique[rows->count] = i;
                 rows->u[rows->count++] = u + j * dims;
@@ -548,13 +551,13 @@ static void mis_group_finish(void *state, mc_run *run, size_t g, double *out)
         mis_finish(gr->pl, gr->ig, gr->n, gr->n_i, &gr->sums[k], out + k * nv);
 }
 
-/* Replicates in groups, their rows' outer stages together (all techniques'
- * and all replicates' camera rays in one block); each replicate is seeded,
+/* Replicates in groups, their rows' outer stages together (all techniques',
+ * replicates' and items' camera rays in one block); each replicate is seeded,
  * and its rows drawn and weighed, as on its own, so its estimate is the one
  * mis_estimate gives it. */
 static bool mis_estimate_replicates(const mc_plan *plan, const mc_integrand *ig, size_t n,
-                                    mc_run *run, uint64_t cell_hash, uint64_t first,
-                                    uint64_t count, double *out)
+                                    mc_run *run, uint64_t cell_hash, const uint64_t *items,
+                                    size_t n_items, uint64_t first, uint64_t count, double *out)
 {
     /* Only what is read before it is written: the rows' counts (each
      * replicate's sums are cleared as it is drawn). Zeroing the whole group,
@@ -564,8 +567,8 @@ static bool mis_estimate_replicates(const mc_plan *plan, const mc_integrand *ig,
     gr.pl = (const mis_plan *)plan, gr.ig = ig, gr.n = n;
     gr.rows.count = gr.rows.used = 0;
     mc_mis_allocate(n, gr.pl->fraction, gr.pl->count, gr.n_i);
-    return mc_run_replicate_groups(ig, n, run, cell_hash, first, count, mis_group_draw,
-                                   mis_group_finish, &gr, out);
+    return mc_run_replicate_groups(ig, n, run, cell_hash, items, n_items, first, count,
+                                   mis_group_draw, mis_group_finish, &gr, out);
 }
 
 const mc_estimator_type mc_estimator_mis = {

@@ -32,8 +32,10 @@ void mc_run_inner_rows(const mc_integrand *ig, mc_run *run, const mc_outer_resul
         ig->eval(ig, rows->ctx[i], s->x + i * dim_x, 1, rows->f + i * nv, &run->counters);
 }
 
-const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u, size_t count,
-                                  mc_run *run)
+/* mc_one_sample_batch with row i of item items[i] (NULL: every row of
+ * run->item). */
+static const double *one_sample_rows(const mc_integrand *ig, int t, const double *u,
+                                     size_t count, const uint64_t *items, mc_run *run)
 {
     const mc_technique *tech = &ig->techniques[t];
     mc_scratch *s = run->scratch;
@@ -69,9 +71,12 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
     size_t block = ig->d_outer > 0 ? MC_MAX_OUTER_BATCH : 1;
     for (size_t start = 0; start < count; start += block) {
         size_t m = count - start < block ? count - start : block;
-        if (ig->d_outer > 0)
-            mc_run_outer_many(ig, run, u + start * stride, stride, m, results);
-        else
+        if (ig->d_outer > 0) {
+            uint64_t item[MC_MAX_OUTER_BATCH];
+            for (size_t i = 0; i < m; i++)
+                item[i] = items ? items[start + i] : run->item;
+            mc_run_outer_many(ig, run, item, u + start * stride, stride, m, results);
+        } else
             results[0] = mc_run_outer(ig, run, u + start * stride);
         int technique[MC_MAX_OUTER_BATCH];
         const double *inner[MC_MAX_OUTER_BATCH];
@@ -97,6 +102,12 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
         }
     }
     return values;
+}
+
+const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u, size_t count,
+                                  mc_run *run)
+{
+    return one_sample_rows(ig, t, u, count, NULL, run);
 }
 
 void mc_sum_values(const mc_integrand *ig, const double *values, size_t count, double *sums,
@@ -220,23 +231,26 @@ void mc_estimate_mean(const mc_plan *plan, const mc_integrand *ig, int t, size_t
         out[j] = sums[j] / (double)n;
 }
 
-/* A group of replicates under way (mc_run_replicate_groups): replicate k's n
- * rows are rows k n .. (k + 1) n - 1 of run->scratch->u. */
+/* A group of replicates under way (mc_run_replicate_groups): job k's n rows
+ * are rows k n .. (k + 1) n - 1 of run->scratch->u, each row's item in item. */
 typedef struct mean_group {
     const mc_plan *plan;
     const mc_integrand *ig;
     int technique;
     size_t n;
+    uint64_t item[MC_MAX_OUTER_BATCH];
 } mean_group;
 
 /* Replicate k's rows, taken as mc_estimate_mean takes them: its sampler, then
  * its n rows (n <= MC_MAX_OUTER_BATCH / 2 < MC_BATCH: one fill). */
 static void mean_group_draw(void *state, mc_run *run, size_t k)
 {
-    const mean_group *gr = state;
+    mean_group *gr = state;
     size_t dims = (size_t)mc_one_sample_dims(gr->ig, gr->technique);
     mc_sampler *sampler = mean_sampler(gr->plan, gr->ig, gr->technique, gr->n, run);
     mc_run_fill(run, sampler, 0, gr->n, dims, run->scratch->u + k * gr->n * dims);
+    for (size_t i = 0; i < gr->n; i++)
+        gr->item[k * gr->n + i] = run->item;
 }
 
 /* The group's g n rows in one batch (their outer stages in one block, then
@@ -248,7 +262,8 @@ static void mean_group_finish(void *state, mc_run *run, size_t g, double *out)
     const mean_group *gr = state;
     const mc_integrand *ig = gr->ig;
     size_t nv = (size_t)ig->n_values;
-    const double *values = mc_one_sample_batch(ig, gr->technique, run->scratch->u, g * gr->n, run);
+    const double *values =
+        one_sample_rows(ig, gr->technique, run->scratch->u, g * gr->n, gr->item, run);
     for (size_t k = 0; k < g; k++) {
         double sums[MC_MAX_VALUES] = {0};
         mc_sum_values(ig, values + k * gr->n * nv, gr->n, sums, run);
@@ -262,12 +277,12 @@ static void mean_group_finish(void *state, mc_run *run, size_t g, double *out)
  * render CPU 1.27 s to 1.02 s at spp 4 -m 2 and 6.67 s to 6.23 s at spp 16
  * -m 4 (one thread, medians of 9 and 7 alternating runs). */
 bool mc_estimate_mean_replicates(const mc_plan *plan, const mc_integrand *ig, int t, size_t n,
-                                 mc_run *run, uint64_t cell_hash, uint64_t first, uint64_t count,
-                                 double *out)
+                                 mc_run *run, uint64_t cell_hash, const uint64_t *items,
+                                 size_t n_items, uint64_t first, uint64_t count, double *out)
 {
     mean_group gr = {.plan = plan, .ig = ig, .technique = t, .n = n};
-    return mc_run_replicate_groups(ig, n, run, cell_hash, first, count, mean_group_draw,
-                                   mean_group_finish, &gr, out);
+    return mc_run_replicate_groups(ig, n, run, cell_hash, items, n_items, first, count,
+                                   mean_group_draw, mean_group_finish, &gr, out);
 }
 
 mc_status mc_one_sample_check(const mc_plan *plan, const mc_integrand *ig, int t, char *why,

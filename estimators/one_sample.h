@@ -74,8 +74,8 @@ void mc_estimate_mean(const mc_plan *plan, const mc_integrand *ig, int t, size_t
  * rows' outer stages go in one block (mc_run_replicate_groups), each
  * replicate's estimate the one mc_estimate_mean gives it alone. */
 bool mc_estimate_mean_replicates(const mc_plan *plan, const mc_integrand *ig, int t, size_t n,
-                                 mc_run *run, uint64_t cell_hash, uint64_t first, uint64_t count,
-                                 double *out);
+                                 mc_run *run, uint64_t cell_hash, const uint64_t *items,
+                                 size_t n_items, uint64_t first, uint64_t count, double *out);
 /* The layout of technique t's rows (outer numbers, then the technique's). */
 static inline void mc_one_sample_layout(const mc_integrand *ig, int t, mc_sampler_layout *layout)
 {

@@ -113,11 +113,13 @@ struct mc_integrand {
     mc_outer_result (*outer)(const mc_integrand *ig, uint64_t item, const double *u, void *ctx,
                              mc_counters *counters);
     /* Optional, with d_outer > 0: the outer stage of count (<= MC_MAX_OUTER_BATCH)
-     * rows of u, stride numbers apart, into the contexts ctxs + i * MC_MAX_CTX,
+     * rows of u, stride numbers apart, row i of item items[i] (the rows of
+     * several items may share a call), into the contexts ctxs + i * MC_MAX_CTX,
      * each result exactly what outer gives for its row (a pixel traces the
-     * camera rays together). */
-    void (*outer_many)(const mc_integrand *ig, uint64_t item, const double *u, size_t stride,
-                       size_t count, void *ctxs, mc_outer_result *results, mc_counters *counters);
+     * camera rays together, those of several pixels too). */
+    void (*outer_many)(const mc_integrand *ig, const uint64_t *items, const double *u,
+                       size_t stride, size_t count, void *ctxs, mc_outer_result *results,
+                       mc_counters *counters);
 
     /* Values and items (see above). mc_integrand_create fills the defaults of
      * a family that leaves them 0: one value, reported as is; one item. */

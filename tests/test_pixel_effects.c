@@ -49,6 +49,11 @@
  *    1, 3, 37 and 64 rows (vector remainders) and 150 (more than one trace),
  *    at random numbers and at 0, 1/2 (the lens centre) and the largest double
  *    below 1.
+ 10. Blocks of several pixels: in the same scenes, each row of a block of 64
+ *    rows of an 8 x 8 patch of pixels gets the bits (camera ray, whether it
+ *    hit, point, normal, shape, primitive) that it gets in a block of two of
+ *    itself: a ray's hit in an rtcIntersect1M call does not depend on the
+ *    call's other rays, which a render's pixel relies on to be its cell.
  * Deliberately wrong cases: a layout line with a block missing does not match
  * (1), the shadow-ray count with a third shape differs (5), and a block whose
  * last row's numbers differ from the single ray's is told apart (9). */
@@ -539,6 +544,7 @@ static void test_block_rays(const char *scene, const mc_pixel_scene *ps)
     static _Alignas(16) char ctxs[MAX_ROWS * MC_MAX_CTX];
     bool hit[MAX_ROWS];
     double rgb[MAX_ROWS][3];
+    int xs[MAX_ROWS], ys[MAX_ROWS];
     const unsigned outer =
         MC_EFFECT_ANTIALIASING | MC_EFFECT_DEPTH_OF_FIELD | MC_EFFECT_MOTION_BLUR;
     uint64_t state = 1;
@@ -550,10 +556,12 @@ static void test_block_rays(const char *scene, const mc_pixel_scene *ps)
         for (size_t c = 0; c < sizeof counts / sizeof counts[0]; c++) {
             int x = (int)((uint64_t)(c * 7919) % (uint64_t)ps->scene.xres);
             int y = (int)((uint64_t)(c * 104729) % (uint64_t)ps->scene.yres);
+            for (size_t i = 0; i < counts[c]; i++)
+                xs[i] = x, ys[i] = y;
             for (size_t i = 0; i < counts[c] * STRIDE; i++)
                 u[i] = block_number(&state, i / STRIDE);
             mc_counters counters = {0};
-            mc_pixel_first_hits(ps, effects, x, y, u, STRIDE, counts[c], ctxs, hit, &counters);
+            mc_pixel_first_hits(ps, effects, xs, ys, u, STRIDE, counts[c], ctxs, hit, &counters);
             mc_counters single = {0};
             for (size_t i = 0; i < counts[c]; i += MC_MAX_OUTER_BATCH)
                 mc_pixel_terms_rgb(ps, ctxs + i * MC_MAX_CTX, hit + i,
@@ -579,12 +587,67 @@ static void test_block_rays(const char *scene, const mc_pixel_scene *ps)
         mc_counters counters = {0};
         for (size_t i = 0; i < 37 * STRIDE; i++)
             u[i] = block_number(&state, i / STRIDE);
-        mc_pixel_first_hits(ps, ps->effects & outer, 5, 5, u, STRIDE, 37, ctxs, hit, &counters);
+        for (size_t i = 0; i < 37; i++)
+            xs[i] = ys[i] = 5;
+        mc_pixel_first_hits(ps, ps->effects & outer, xs, ys, u, STRIDE, 37, ctxs, hit, &counters);
         mc_pixel_terms_rgb(ps, ctxs, hit, 37, rgb, &counters);
         u[36 * STRIDE] = u[36 * STRIDE] < 0.5 ? u[36 * STRIDE] + 0.25 : u[36 * STRIDE] - 0.25;
         check(!block_matches(ps, ps->effects & outer, 5, 5, u, STRIDE, 37, ctxs, hit, rgb),
               "deliberately wrong: a block whose last row has other numbers is told apart");
     }
+}
+
+/* A block of 64 rows of 64 pixels against each row in a block of two (itself
+ * twice): the same camera ray and hit, bit for bit, whatever else is in the
+ * rtcIntersect1M call, which a render's pixel relies on to be its cell (its
+ * rows share blocks with other pixels'; bench/harness/image.c). Against a
+ * lone row (rtcIntersect1) it need not hold: plane-quad's pixel (14, 14)
+ * centre ray meets the quad's diagonal, triangle 0 alone and triangle 1 in
+ * any call of 2 or more. */
+static void test_mixed_blocks(const char *scene, const mc_pixel_scene *ps)
+{
+    enum { ROWS = MC_MAX_OUTER_BATCH, STRIDE = 7 };
+    static double u[ROWS * STRIDE];
+    static _Alignas(16) char ctxs[ROWS * MC_MAX_CTX], pair[2 * MC_MAX_CTX];
+    bool hit[ROWS], pair_hit[2];
+    int xs[ROWS], ys[ROWS];
+    const unsigned outer =
+        MC_EFFECT_ANTIALIASING | MC_EFFECT_DEPTH_OF_FIELD | MC_EFFECT_MOTION_BLUR;
+    uint64_t state = 7;
+    int bad = 0, rows = 0;
+    for (unsigned effects = 0; effects <= outer; effects++) {
+        if ((effects & ~outer) || (effects & ~ps->effects))
+            continue;
+        /* an 8 x 8 patch from (xres / 2 - 2, yres / 2 - 2): plane-quad's (14, 14) */
+        for (size_t i = 0; i < ROWS; i++) {
+            xs[i] = ps->scene.xres / 2 - 2 + (int)(i % 8);
+            ys[i] = ps->scene.yres / 2 - 2 + (int)(i / 8);
+        }
+        for (size_t i = 0; i < ROWS * STRIDE; i++)
+            u[i] = block_number(&state, i / STRIDE);
+        mc_counters counters = {0};
+        mc_pixel_first_hits(ps, effects, xs, ys, u, STRIDE, ROWS, ctxs, hit, &counters);
+        for (size_t i = 0; i < ROWS; i++) {
+            mc_pixel_first_hits(ps, effects, (int[2]){xs[i], xs[i]}, (int[2]){ys[i], ys[i]},
+                                u + i * STRIDE, 0, 2, pair, pair_hit, &counters);
+            const mc_pixel_ctx *a = (const mc_pixel_ctx *)(ctxs + i * MC_MAX_CTX);
+            const mc_pixel_ctx *b = (const mc_pixel_ctx *)pair;
+            bool same = hit[i] == pair_hit[0] &&
+                        same_bits(&a->weight, &b->weight, sizeof b->weight) &&
+                        same_bits(&a->time, &b->time, sizeof b->time) &&
+                        same_bits(&a->wo, &b->wo, sizeof b->wo);
+            if (hit[i])
+                same = same && same_bits(&a->p, &b->p, sizeof b->p) &&
+                       same_bits(&a->ns, &b->ns, sizeof b->ns) && a->shape == b->shape &&
+                       a->prim == b->prim;
+            bad += !same;
+            rows++;
+        }
+    }
+    check(bad == 0,
+          "%s: %d rows of 64 pixels in blocks of 64 get the camera ray and hit each gets in a "
+          "block of two (%d differ)",
+          scene, rows, bad);
 }
 
 int main(void)
@@ -620,8 +683,10 @@ int main(void)
         const mc_pixel_scene *ps;
         if (mc_pixel_scene_get(block_scenes[i], &ps, &err))
             check(false, "%s: %s", block_scenes[i], err.msg);
-        else
+        else {
             test_block_rays(block_scenes[i], ps);
+            test_mixed_blocks(block_scenes[i], ps);
+        }
     }
     /* What the built-in scenes lack: a moving camera (with a lens and a
      * moving shape), a mitchell filter, a gaussian of two radii. */

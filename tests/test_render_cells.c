@@ -10,6 +10,10 @@
  *    equal, bit for bit in double, those of the cell
  *    pixel:scene=S,x=X,y=Y,channel=C at n = spp, M and the seed, on 1 and on
  *    2 threads; and the two thread counts give bit-identical images. The
+ *    same under importance:technique=light and uniform, and under mis with
+ *    a sobol sampler: at spp 4 and M = 3 a block of 64 camera rays holds
+ *    the rows of 16 (pixel, replicate) jobs, so a render's pixels share
+ *    blocks (mc_run_replicate_groups) that their cells do not. The
  *    same for many-lights rendered with --light-sampler bvh against the cells
  *    with light-sampler=bvh, under mis.
  * 2. One set of samples: the luminance cell's replicate estimates are exactly
@@ -28,8 +32,10 @@
  *    dof-spheres, RGB and one channel, the estimate_replicates hook gives
  *    replicates 5..31 at n = 1, 3, 4, 7, 16 and 33 exactly the estimates,
  *    counters and kept tail that seeding each (mc_run_seed) and
- *    mc_run_estimate give them one by one; it takes them (true) exactly
- *    when a group holds 2 replicates or more (n <= 32).
+ *    mc_run_estimate give them one by one, and so for replicates 0..4 of
+ *    three pixels at once (rows of several items in a group, as a render's
+ *    tile); it takes them (true) exactly when a group holds 2 replicates or
+ *    more (n <= 32).
  * 6. A block's inner stage is its rows': under mis, importance and uniform on
  *    pixels of five scenes (a lens, motion blur, an environment, a pixel
  *    without antialiasing), the integrand with eval_rows (the block's shadow
@@ -350,19 +356,34 @@ static void test_grouped_replicates(const char *cell_spec, const char *est_spec)
             runs[r] = (mc_run){.scratch = mc_scratch_alloc(ig), .item = ig->item,
                                .tail = &tails[r]};
         }
-        bool took = est->type->estimate_replicates(plan, ig, n, &runs[0], hash, FIRST, COUNT,
-                                                   grouped);
+        bool took = est->type->estimate_replicates(plan, ig, n, &runs[0], hash, &ig->item, 1,
+                                                   FIRST, COUNT, grouped);
         for (uint64_t j = 0; j < COUNT; j++) {
             mc_run_seed(&runs[1], hash, FIRST + j);
             mc_run_estimate(est, plan, ig, n, &runs[1], alone + j * nv);
         }
-        bool same = !memcmp(grouped, alone, COUNT * nv * sizeof *grouped) &&
+        /* Several items, their jobs' rows sharing groups: replicates 0..4 of
+         * three pixels (the cell's and its neighbours in its row), each as
+         * alone. */
+        const uint64_t items[3] = {ig->item, ig->item + 1, ig->item - 1};
+        double grouped_items[3 * 5 * MC_MAX_VALUES], alone_items[3 * 5 * MC_MAX_VALUES];
+        bool took_items = est->type->estimate_replicates(plan, ig, n, &runs[0], hash, items, 3, 0,
+                                                         5, grouped_items);
+        for (uint64_t q = 0; q < 15; q++) {
+            runs[1].item = items[q / 5];
+            mc_run_seed(&runs[1], hash, q % 5);
+            mc_run_estimate(est, plan, ig, n, &runs[1], alone_items + q * nv);
+        }
+        runs[1].item = ig->item;
+        bool same = took_items == took &&
+                    (!took || !memcmp(grouped_items, alone_items, 15 * nv * sizeof *grouped)) &&
+                    !memcmp(grouped, alone, COUNT * nv * sizeof *grouped) &&
                     !memcmp(&runs[0].counters, &runs[1].counters, sizeof runs[0].counters) &&
                     same_tail(&tails[0], &tails[1]);
         bool expected = n <= MC_MAX_OUTER_BATCH / 2;
         check(took == expected && (!took || same),
               "%s under %s at n = %zu: estimate_replicates %s%s", cell_spec, est_spec, n,
-              took ? "takes replicates 5..31" : "declines",
+              took ? "takes replicates 5..31 (and 0..4 of three pixels)" : "declines",
               took ? (same ? ", their estimates, counters and tail those of one by one"
                            : ", and they differ from one by one")
                    : "");
@@ -385,7 +406,8 @@ static void replicates_of(const mc_estimator *est, const mc_plan *plan, const mc
     mc_tail_init(tail, ROWS_TAIL);
     mc_run run = {.scratch = mc_scratch_alloc(ig), .item = ig->item, .tail = tail};
     if (!grouped || !est->type->estimate_replicates ||
-        !est->type->estimate_replicates(plan, ig, n, &run, hash, ROWS_FIRST, ROWS_COUNT, out))
+        !est->type->estimate_replicates(plan, ig, n, &run, hash, &ig->item, 1, ROWS_FIRST,
+                                        ROWS_COUNT, out))
         for (uint64_t j = 0; j < ROWS_COUNT; j++) {
             mc_run_seed(&run, hash, ROWS_FIRST + j);
             mc_run_estimate(est, plan, ig, n, &run, out + j * (size_t)ig->n_values);
@@ -439,7 +461,9 @@ static uint64_t test_rows_block(const char *cell_spec, const char *est_spec)
 int main(void)
 {
     static const char *const scenes[] = {"cornell-direct", "dof-spheres", "motion-quad"};
-    static const char *const ests[] = {"mis", "roulette", "splitting:k=2", "stratified"};
+    static const char *const ests[] = {"mis", "roulette", "splitting:k=2", "stratified",
+                                       "importance:technique=light", "uniform",
+                                       "mis:sampler=sobol"};
     for (size_t s = 0; s < sizeof scenes / sizeof *scenes; s++)
         for (size_t e = 0; e < sizeof ests / sizeof *ests; e++)
             test_render_equals_cells(scenes[s], NULL, ests[e]);

@@ -49,20 +49,25 @@ uint64_t mc_cell_seed_hash(const mc_integrand *ig, const mc_plan *plan, uint64_t
     return h;
 }
 
-void mc_run_item(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
-                 uint64_t n, uint64_t cell_hash, uint64_t item, uint64_t first, uint64_t count,
-                 mc_run *run, double *values)
+void mc_run_items(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
+                  uint64_t n, uint64_t cell_hash, const uint64_t *items, size_t n_items,
+                  uint64_t first, uint64_t count, mc_run *run, double *values)
 {
-    run->item = item;
     bool aux = est->type->uses_aux_stream;
     if (est->type->estimate_replicates && !aux &&
-        est->type->estimate_replicates(plan, ig, (size_t)n, run, cell_hash, first, count, values))
+        est->type->estimate_replicates(plan, ig, (size_t)n, run, cell_hash, items, n_items, first,
+                                       count, values))
         return;
-    for (uint64_t j = 0; j < count; j++) {
-        mc_run_seed(run, cell_hash, first + j);
-        if (aux)
-            mc_rng_for_cell(&run->rng_aux, cell_hash, item, first + j, MC_STREAM_ROULETTE);
-        mc_run_estimate(est, plan, ig, (size_t)n, run, values + j * (uint64_t)ig->n_values);
+    for (size_t p = 0; p < n_items; p++) {
+        run->item = items[p];
+        for (uint64_t j = 0; j < count; j++) {
+            mc_run_seed(run, cell_hash, first + j);
+            if (aux)
+                mc_rng_for_cell(&run->rng_aux, cell_hash, items[p], first + j,
+                                MC_STREAM_ROULETTE);
+            mc_run_estimate(est, plan, ig, (size_t)n, run,
+                            values + (p * count + j) * (uint64_t)ig->n_values);
+        }
     }
 }
 
@@ -180,8 +185,8 @@ static bool run_chunk(const mc_cell_job *jobs, const work_item *w, cell_state *s
     }
     /* CPU time is read once per chunk, around its replicates. */
     double t0 = mc_thread_cpu_seconds();
-    mc_run_item(ig, job->est, job->plan, job->opt.n, st->hash, ig->item, w->first, w->count, &run,
-                st->values + (w->first - (job->opt.seed_block << 40)) * k);
+    mc_run_items(ig, job->est, job->plan, job->opt.n, st->hash, &ig->item, 1, w->first, w->count,
+                 &run, st->values + (w->first - (job->opt.seed_block << 40)) * k);
     double cpu = mc_thread_cpu_seconds() - t0;
     bool last;
 #pragma omp critical(mc_cell_state)

@@ -67,12 +67,15 @@ mc_status mc_run_cell_specs(const char *integrand_spec, const char *estimator_sp
 uint64_t mc_cell_seed_hash(const mc_integrand *ig, const mc_plan *plan, uint64_t n,
                            uint64_t seed);
 
-/* Replicates first .. first + count - 1 of item `item` of a cell, in order on
- * the calling thread: values[j * n_values + c] for replicate first + j.
+/* Replicates first .. first + count - 1 of each of the n_items items items[p]
+ * of a cell, in order on the calling thread: values[(p * count + j) *
+ * n_values + c] for replicate first + j of items[p]. A sweep's chunk is one
+ * item; an image's call the pixels of (part of) a tile, whose rows may then
+ * share blocks (mc_run_replicate_groups), every estimate the same as alone.
  * run->scratch is allocated for ig; run->counters accumulate. */
-void mc_run_item(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
-                 uint64_t n, uint64_t cell_hash, uint64_t item, uint64_t first, uint64_t count,
-                 mc_run *run, double *values);
+void mc_run_items(const mc_integrand *ig, const mc_estimator *est, const mc_plan *plan,
+                  uint64_t n, uint64_t cell_hash, const uint64_t *items, size_t n_items,
+                  uint64_t first, uint64_t count, mc_run *run, double *values);
 
 /* CPU seconds of the calling thread. */
 double mc_thread_cpu_seconds(void);

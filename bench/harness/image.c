@@ -4,7 +4,7 @@
  * One integrand serves the whole image: the pixel integrand, whose items are
  * the pixels and whose values are R, G and B, bound once to the estimator.
  * Pixel (x, y) is item y * width + x, run for M replicates by the driver's
- * mc_run_item with the cell's seed hash, so that its mean and variance in
+ * mc_run_items with the cell's seed hash, so that its mean and variance in
  * channel C are bit for bit those of the cell
  * pixel:scene=S,x=X,y=Y,channel=C (with ,spp=N when N decides the effect set
  * differently from the scene's Sampler pixelsamples: antialiasing only when
@@ -12,7 +12,15 @@
  * one is named) at n = spp, M and the seed: one
  * set of samples gives all three channels. Tiles of 16 x 16 pixels are spread
  * over the threads dynamically; every pixel's numbers depend on its item
- * alone, so the image is the same for any thread count. */
+ * alone, so the image is the same for any thread count.
+ *
+ * A tile's pixels run together (mc_run_items, a span of them a call), so a
+ * pixel of few rows shares its blocks of camera rays with the next ones
+ * (mc_run_replicate_groups), where its cell's blocks hold its rows alone.
+ * Each replicate is still seeded, drawn, summed and estimated as alone; that
+ * its rays' hits are the cell's relies on Embree giving a ray the same hit
+ * whatever else is in its rtcIntersect1M call (tests/test_pixel_effects.c;
+ * docs/DESIGN.md, "Randomness and determinism"). */
 #include "bench/harness/image.h"
 
 #include <math.h>
@@ -72,19 +80,29 @@ static double *image_plane(size_t n)
     return p;
 }
 
+/* A tile's pixels are run in spans of SPAN_JOBS / M pixels (one at least),
+ * in the tile's order: one mc_run_items call a span, so that a pixel of few
+ * rows shares its blocks of camera rays with the next pixels
+ * (mc_run_replicate_groups). The spans, and so the blocks, depend on the tile
+ * and M alone, never on the threads. At killeroo-simple's spp 4 -m 2 under
+ * mis a pixel's 8 rows made calls of 8 camera rays (42 ns a ray in Embree
+ * against 25 in calls of 32 or more), and blocks of 8 shadow rays: render
+ * CPU at -t 1, medians of 7 alternating runs, 1.01 s to 0.76 s under mis and
+ * 0.93 s to 0.72 s under importance:technique=light. */
+enum { SPAN_JOBS = TILE * TILE };
+
 /* Per-thread state of the image loop, allocated once per thread. */
 typedef struct image_worker {
     mc_run run;
-    double *values; /* M * 3 replicate estimates of one pixel */
-    mc_counters counters;
-    double cpu;
+    size_t span, pending; /* pixels a span holds, and those of this one so far */
+    uint64_t *items;      /* the span's pixels */
+    double *values;       /* their M * 3 replicate estimates each */
 } image_worker;
 
-/* The M replicates of pixel `item` and their per-channel mean and variance,
- * reduced in replicate order as the driver reduces a cell (mc_run_cell). */
-static void render_pixel(const mc_render_options *opt, const mc_integrand *ig,
-                         const mc_estimator *est, const mc_plan *plan, uint64_t hash,
-                         uint64_t item, mc_render_result *r, image_worker *w)
+/* The reference of pixel `item` into r; true when it is analytic and exact
+ * (opt->analytic), then also its mean and variance 0, without samples. */
+static bool analytic_pixel(const mc_render_options *opt, const mc_integrand *ig, uint64_t item,
+                           mc_render_result *r)
 {
     double ref[3], se[3];
     bool has_ref = ig->reference_of && ig->reference_of(ig, item, ref, se);
@@ -92,21 +110,33 @@ static void render_pixel(const mc_render_options *opt, const mc_integrand *ig,
         r->reference[c][item] = has_ref ? ref[c] : NAN;
         r->reference_stderr[c][item] = has_ref ? se[c] : NAN;
     }
-    if (opt->analytic && has_ref && se[0] == 0.0 && se[1] == 0.0 && se[2] == 0.0) {
-        for (int c = 0; c < 3; c++) {
-            r->mean[c][item] = ref[c];
-            r->variance[c][item] = 0.0;
-        }
-        return;
-    }
-    mc_run_item(ig, est, plan, opt->spp, hash, item, 0, opt->replicates, &w->run, w->values);
+    if (!(opt->analytic && has_ref && se[0] == 0.0 && se[1] == 0.0 && se[2] == 0.0))
+        return false;
     for (int c = 0; c < 3; c++) {
-        mc_accum acc = {0};
-        for (uint64_t j = 0; j < opt->replicates; j++)
-            mc_accum_add(&acc, w->values[j * 3 + (uint64_t)c]);
-        r->mean[c][item] = acc.mean;
-        r->variance[c][item] = mc_accum_variance(&acc);
+        r->mean[c][item] = ref[c];
+        r->variance[c][item] = 0.0;
     }
+    return true;
+}
+
+/* The M replicates of each pending pixel (one mc_run_items call) and each
+ * pixel's per-channel mean and variance, reduced in replicate order as the
+ * driver reduces a cell (mc_run_cell). */
+static void render_span(const mc_render_options *opt, const mc_integrand *ig,
+                        const mc_estimator *est, const mc_plan *plan, uint64_t hash,
+                        mc_render_result *r, image_worker *w)
+{
+    uint64_t m = opt->replicates;
+    mc_run_items(ig, est, plan, opt->spp, hash, w->items, w->pending, 0, m, &w->run, w->values);
+    for (size_t p = 0; p < w->pending; p++)
+        for (int c = 0; c < 3; c++) {
+            mc_accum acc = {0};
+            for (uint64_t j = 0; j < m; j++)
+                mc_accum_add(&acc, w->values[(p * m + j) * 3 + (uint64_t)c]);
+            r->mean[c][w->items[p]] = acc.mean;
+            r->variance[c][w->items[p]] = mc_accum_variance(&acc);
+        }
+    w->pending = 0;
 }
 
 /* The integrand of the whole image: the pixel integrand of pixel (0, 0) in
@@ -194,8 +224,10 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
         {
             image_worker w = {0};
             w.run.scratch = mc_scratch_alloc(ig);
-            w.values = malloc(opt->replicates * 3 * sizeof *w.values);
-            bool mine_ok = w.run.scratch && w.values;
+            w.span = opt->replicates < SPAN_JOBS ? SPAN_JOBS / opt->replicates : 1;
+            w.items = malloc(w.span * sizeof *w.items);
+            w.values = malloc(w.span * opt->replicates * 3 * sizeof *w.values);
+            bool mine_ok = w.run.scratch && w.items && w.values;
             if (!mine_ok) {
 #pragma omp atomic write
                 out_of_memory = true;
@@ -208,9 +240,16 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
                     continue;
                 int x0 = (int)(t % tiles_x) * TILE, y0 = (int)(t / tiles_x) * TILE;
                 for (int y = y0; y < y0 + TILE && y < r->height; y++)
-                    for (int x = x0; x < x0 + TILE && x < r->width; x++)
-                        render_pixel(opt, ig, est, plan, hash,
-                                     (uint64_t)y * (uint64_t)r->width + (uint64_t)x, r, &w);
+                    for (int x = x0; x < x0 + TILE && x < r->width; x++) {
+                        uint64_t item = (uint64_t)y * (uint64_t)r->width + (uint64_t)x;
+                        if (analytic_pixel(opt, ig, item, r))
+                            continue;
+                        w.items[w.pending++] = item;
+                        if (w.pending == w.span)
+                            render_span(opt, ig, est, plan, hash, r, &w);
+                    }
+                if (w.pending)
+                    render_span(opt, ig, est, plan, hash, r, &w);
                 size_t now;
 #pragma omp atomic capture
                 now = ++done;
@@ -229,6 +268,7 @@ mc_status mc_render_image(const mc_render_options *opt, mc_render_result *r, mc_
                 cpu += mine;
             }
             mc_scratch_free(w.run.scratch);
+            free(w.items);
             free(w.values);
         }
         if (opt->progress)

@@ -189,13 +189,14 @@ static double shutter_fraction(const mc_scene *s, double t)
     return span > 0 ? mc_clamp((t - s->time_start) / span, 0.0, 1.0) : 0.0;
 }
 
-/* The camera rays of count (<= CAMERA_BLOCK) rows of u, stride apart, into
- * b->wo, b->wd, b->weight[0] (the filter weight) and b->time. */
+/* The camera rays of count (<= CAMERA_BLOCK) rows of u, stride apart, row i
+ * in pixel (x[i], y[i]), into b->wo, b->wd, b->weight[0] (the filter weight)
+ * and b->time. */
 #if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__) && !defined(__clang__)
 __attribute__((target_clones("avx2", "default")))
 #endif
-static void camera_rays(const mc_pixel_scene *ps, unsigned effects, int x, int y, const double *u,
-                        size_t stride, size_t count, camera_block *b)
+static void camera_rays(const mc_pixel_scene *ps, unsigned effects, const int *x, const int *y,
+                        const double *u, size_t stride, size_t count, camera_block *b)
 {
     const mc_camera *cam = &ps->scene.camera;
     bool film = effects & MC_EFFECT_ANTIALIASING, lens = effects & MC_EFFECT_DEPTH_OF_FIELD,
@@ -216,7 +217,7 @@ static void camera_rays(const mc_pixel_scene *ps, unsigned effects, int x, int y
             b->film[0][i] = b->film[1][i] = 0.0, b->weight[0][i] = 1.0;
 
     for (size_t i = 0; i < count; i++) {
-        double px = x + 0.5 + b->film[0][i], py = y + 0.5 + b->film[1][i];
+        double px = x[i] + 0.5 + b->film[0][i], py = y[i] + 0.5 + b->film[1][i];
         double sx = ps->screen[0] + px / ps->scene.xres * ps->screen_span[0];
         double sy = ps->screen[3] - py / ps->scene.yres * ps->screen_span[1];
         b->d[0][i] = sx * ps->tan_half_fov, b->d[1][i] = sy * ps->tan_half_fov, b->d[2][i] = 1.0;
@@ -284,7 +285,7 @@ void mc_pixel_camera_ray(const mc_pixel_scene *ps, unsigned effects, int x, int 
                          mc_vec3 *org, mc_vec3 *dir, double *weight, double *time)
 {
     camera_block b;
-    camera_rays(ps, effects, x, y, u, 0, 1, &b);
+    camera_rays(ps, effects, &x, &y, u, 0, 1, &b);
     *org = mc_vec3_make(b.wo[0][0], b.wo[1][0], b.wo[2][0]);
     *dir = mc_vec3_make(b.wd[0][0], b.wd[1][0], b.wd[2][0]);
     *weight = b.weight[0][0];
@@ -331,7 +332,7 @@ bool mc_pixel_first_hit(const mc_pixel_scene *ps, mc_vec3 org, mc_vec3 dir, doub
     return true;
 }
 
-void mc_pixel_first_hits(const mc_pixel_scene *ps, unsigned effects, int x, int y,
+void mc_pixel_first_hits(const mc_pixel_scene *ps, unsigned effects, const int *x, const int *y,
                          const double *u, size_t stride, size_t count, void *ctxs, bool *hit,
                          mc_counters *counters)
 {
@@ -340,7 +341,7 @@ void mc_pixel_first_hits(const mc_pixel_scene *ps, unsigned effects, int x, int 
     camera_block b;
     for (size_t start = 0; start < count; start += MC_MAX_OUTER_BATCH) {
         size_t m = count - start < MC_MAX_OUTER_BATCH ? count - start : MC_MAX_OUTER_BATCH;
-        camera_rays(ps, effects, x, y, u + start * stride, stride, m, &b);
+        camera_rays(ps, effects, x + start, y + start, u + start * stride, stride, m, &b);
         for (size_t i = 0; i < m; i++) {
             mc_pixel_ctx *c = (mc_pixel_ctx *)((char *)ctxs + (start + i) * MC_MAX_CTX);
             rays[i].dir = mc_vec3_make(b.wd[0][i], b.wd[1][i], b.wd[2][i]);

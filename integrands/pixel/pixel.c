@@ -220,17 +220,25 @@ static mc_outer_result pixel_outer(const mc_integrand *ig, uint64_t item, const 
                         counters);
 }
 
-/* The outer stage of count rows (d_outer > 0), their camera rays together,
- * and their delta lights' shadow rays. */
-static void pixel_outer_many(const mc_integrand *ig, uint64_t item, const double *u,
+/* The outer stage of count rows (d_outer > 0), row i of pixel items[i], their
+ * camera rays together, and their delta lights' shadow rays. */
+static void pixel_outer_many(const mc_integrand *ig, const uint64_t *items, const double *u,
                              size_t stride, size_t count, void *ctxs, mc_outer_result *results,
                              mc_counters *counters)
 {
     const pixel_data *d = data_of(ig);
-    int width = d->ps->scene.xres;
+    uint64_t width = (uint64_t)d->ps->scene.xres;
+    /* A row's pixel is its predecessor's but where the item changes: a
+     * division a pixel, not a row (count >= 1). */
+    int x[MC_MAX_OUTER_BATCH], y[MC_MAX_OUTER_BATCH];
+    x[0] = (int)(items[0] % width), y[0] = (int)(items[0] / width);
+    for (size_t i = 1; i < count; i++)
+        if (items[i] == items[i - 1])
+            x[i] = x[i - 1], y[i] = y[i - 1];
+        else
+            x[i] = (int)(items[i] % width), y[i] = (int)(items[i] / width);
     bool hit[MC_MAX_OUTER_BATCH];
-    mc_pixel_first_hits(d->ps, d->effects, (int)(item % (uint64_t)width),
-                        (int)(item / (uint64_t)width), u, stride, count, ctxs, hit, counters);
+    mc_pixel_first_hits(d->ps, d->effects, x, y, u, stride, count, ctxs, hit, counters);
     double rgb[MC_MAX_OUTER_BATCH][3];
     mc_pixel_terms_rgb(d->ps, ctxs, hit, count, rgb, counters);
     for (size_t i = 0; i < count; i++) {

@@ -73,11 +73,12 @@ void mc_pixel_camera_ray(const mc_pixel_scene *ps, unsigned effects, int x, int 
 bool mc_pixel_first_hit(const mc_pixel_scene *ps, mc_vec3 org, mc_vec3 dir, double weight,
                         double time, mc_pixel_ctx *ctx, mc_counters *counters);
 
-/* The camera samples of pixel (x, y) at count rows of outer numbers u
- * (stride apart), their camera rays traced together (mc_rt_intersect_many):
+/* The camera samples of count rows of outer numbers u (stride apart), row i
+ * in pixel (x[i], y[i]) (the rows of several pixels may share a block), their
+ * camera rays traced together (mc_rt_intersect_many):
  * context i at ctxs + i * MC_MAX_CTX gets the sample's weight, time and wo, and
  * where hit[i] the rest as mc_pixel_first_hit fills it. */
-void mc_pixel_first_hits(const mc_pixel_scene *ps, unsigned effects, int x, int y,
+void mc_pixel_first_hits(const mc_pixel_scene *ps, unsigned effects, const int *x, const int *y,
                          const double *u, size_t stride, size_t count, void *ctxs, bool *hit,
                          mc_counters *counters);
 
