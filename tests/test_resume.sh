@@ -43,6 +43,19 @@ for trial in $(seq 1 "$trials"); do
   wait "$pid" 2>/dev/null
   journaled=0
   [ -f "$dir/sweep.journal" ] && journaled=$(($(wc -l <"$dir/sweep.journal") - 1))
+  if [ ! -e "$dir/sweep.args" ] && [ ! -e "$dir/sweep.csv" ]; then
+    # the signal landed before the sweep had bound its cells and written
+    # sweep.args (a slow start: under valgrind on a loaded machine, about a
+    # second): no cell was run, so nothing is lost; resume must say so, exit 2
+    "$mcvar" sweep --resume "$dir" 2>"$tmp/err"
+    rc=$?
+    if [ "$rc" = 2 ] && [ ! -e "$dir/sweep.journal" ] && ! ls "$dir"/*.tmp-* >/dev/null 2>&1; then
+      ok "trial $trial: SIG$signal after ${delay_ms} ms, before sweep.args: resume refused (exit 2), nothing left"
+    else
+      bad "trial $trial: SIG$signal after ${delay_ms} ms, before sweep.args: resume rc=$rc: $(cat "$tmp/err")"
+    fi
+    continue
+  fi
   if [ -e "$dir/sweep.csv" ]; then
     # the sweep finished before the signal landed: nothing to resume
     cmp -s "$tmp/full.txt" <("$untimed" "$dir/sweep.csv") && ok "trial $trial: finished before SIG$signal" || bad "trial $trial: finished but differs"
