@@ -14,12 +14,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The largest double below 1 (pbrt's OneMinusEpsilon). */
-static const double one_minus_epsilon = 0x1.fffffffffffffp-1;
-
-/* fmin(x, one_minus_epsilon) without the libm call (GCC does not inline fmin
- * on x86-64 for its NaN rule; a NaN x gives one_minus_epsilon here too). */
-static double below_one(double x) { return x < one_minus_epsilon ? x : one_minus_epsilon; }
 
 /* The sum of n weights, or -1 if one is negative or not finite or the sum
  * overflows. */
@@ -99,7 +93,7 @@ size_t mc_distribution1d_sample_discrete(const mc_distribution1d *d, double u, d
     if (pmf)
         *pmf = mc_distribution1d_pmf(d, o);
     if (u_remapped)
-        *u_remapped = below_one((u - d->cdf[o]) / (d->cdf[o + 1] - d->cdf[o]));
+        *u_remapped = mc_below_one((u - d->cdf[o]) / (d->cdf[o + 1] - d->cdf[o]));
     return o;
 }
 
@@ -184,29 +178,4 @@ void mc_alias_table_free(mc_alias_table *t)
     free(t->alias);
     free(t->pmf);
     memset(t, 0, sizeof *t);
-}
-
-size_t mc_alias_table_sample(const mc_alias_table *t, double u, double *pmf, double *u_remapped)
-{
-    /* column i = floor(u n), then the position up in that column */
-    double un = u * (double)t->n;
-    size_t i = (size_t)un;
-    if (i >= t->n)
-        i = t->n - 1;
-    double up = below_one(un - (double)i);
-    bool keep = up < t->prob[i];
-    size_t alias = t->alias[i]; /* loaded either way, so the choice is a cmov */
-    size_t bin = keep ? i : alias;
-    if (pmf)
-        *pmf = t->pmf[bin];
-    /* the position within the part of the column that was chosen, only when
-     * asked for: a light sampler asks for the bin alone */
-    if (u_remapped) {
-        /* one division, its operands chosen by keep: a coin flip that a
-         * branch between two divisions mispredicted (the camera's filter
-         * table: dof-spheres render 192 to 175 ns a sample) */
-        double p = t->prob[i];
-        *u_remapped = below_one(mc_select(keep, up, up - p) / mc_select(keep, p, 1.0 - p));
-    }
-    return bin;
 }

@@ -54,5 +54,10 @@ static inline double mc_select(bool c, double a, double b)
     return r;
 }
 static inline double mc_clamp(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
+/* The largest double below 1 (pbrt's OneMinusEpsilon), and fmin(x, it)
+ * without the libm call (GCC does not inline fmin on x86-64 for its NaN rule;
+ * a NaN x gives MC_ONE_MINUS_EPSILON here too, as fmin does). */
+#define MC_ONE_MINUS_EPSILON 0x1.fffffffffffffp-1
+static inline double mc_below_one(double x) { return x < MC_ONE_MINUS_EPSILON ? x : MC_ONE_MINUS_EPSILON; }
 
 #endif

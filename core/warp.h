@@ -204,6 +204,34 @@ typedef struct mc_alias_table {
 } mc_alias_table;
 int mc_alias_table_init(mc_alias_table *t, const double *weights, size_t n);
 void mc_alias_table_free(mc_alias_table *t);
-size_t mc_alias_table_sample(const mc_alias_table *t, double u, double *pmf, double *u_remapped);
+/* Inline, so that a loop of samples (the camera's filter table) overlaps
+ * their loads and divisions across rows. */
+static inline size_t mc_alias_table_sample(const mc_alias_table *t, double u, double *pmf,
+                                           double *u_remapped)
+{
+    /* column i = floor(u n), then the position up in that column */
+    double un = u * (double)t->n;
+    size_t i = (size_t)un;
+    if (i >= t->n)
+        i = t->n - 1;
+    double up = mc_below_one(un - (double)i);
+    bool keep = up < t->prob[i];
+    /* loaded either way, and chosen by a bit mask: inlined in a loop, GCC
+     * made the ternary a branch on this coin flip */
+    size_t alias = t->alias[i];
+    size_t bin = alias ^ ((i ^ alias) & (0u - (size_t)keep));
+    if (pmf)
+        *pmf = t->pmf[bin];
+    /* the position within the part of the column that was chosen, only when
+     * asked for: a light sampler asks for the bin alone */
+    if (u_remapped) {
+        /* one division, its operands chosen by keep: a coin flip that a
+         * branch between two divisions mispredicted (the camera's filter
+         * table: dof-spheres render 192 to 175 ns a sample) */
+        double p = t->prob[i];
+        *u_remapped = mc_below_one(mc_select(keep, up, up - p) / mc_select(keep, p, 1.0 - p));
+    }
+    return bin;
+}
 
 #endif

@@ -5,7 +5,6 @@
 
 static const double inv_pi = 0.31830988618379067154;
 static const double inv_two_pi = 0.15915494309189533577;
-static const double one_minus_epsilon = 0x1.fffffffffffffp-1;
 
 static bool is_phong(const mc_material *m)
 {
@@ -85,12 +84,12 @@ static mc_vec3 sample_with(const mc_material *m, const double w[3], const mc_vec
     /* Choose the lobe with u.x, then reuse u.x rescaled to [0, 1) for the
      * direction, so that a sample stays a function of two numbers. */
     if (u.x < p_diffuse) {
-        u.x = fmin(u.x / p_diffuse, one_minus_epsilon);
+        u.x = mc_below_one(u.x / p_diffuse);
         mc_vec3 local = mc_sample_hemisphere_cosine(u);
         wi = frame ? mc_vec3_combine(frame[0], local.x, frame[1], local.y, n, local.z)
                    : mc_to_axis(local, n);
     } else {
-        u.x = fmin((u.x - p_diffuse) / (1.0 - p_diffuse), one_minus_epsilon);
+        u.x = mc_below_one((u.x - p_diffuse) / (1.0 - p_diffuse));
         wi = mc_to_axis(mc_sample_phong_lobe(u, m->exponent), mc_reflect(wo, n));
     }
     *pdf = pdf_with(m, p_diffuse, n, wo, wi);

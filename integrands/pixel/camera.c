@@ -275,9 +275,13 @@ static void camera_rays(const mc_pixel_scene *ps, unsigned effects, const int *x
             b->wo[0][i] = wo.x, b->wo[1][i] = wo.y, b->wo[2][i] = wo.z;
             b->wd[0][i] = wd.x, b->wd[1][i] = wd.y, b->wd[2][i] = wd.z;
         }
+    /* mc_vec3_normalize, its branch as a select (the zero vector is scaled
+     * by 1), so that the loop vectorizes: the same numbers. */
+    double *restrict dx = b->wd[0], *restrict dy = b->wd[1], *restrict dz = b->wd[2];
     for (size_t i = 0; i < count; i++) {
-        mc_vec3 wd = mc_vec3_normalize(mc_vec3_make(b->wd[0][i], b->wd[1][i], b->wd[2][i]));
-        b->wd[0][i] = wd.x, b->wd[1][i] = wd.y, b->wd[2][i] = wd.z;
+        double len = sqrt(dx[i] * dx[i] + dy[i] * dy[i] + dz[i] * dz[i]);
+        double inv = mc_select(len > 0, 1.0 / len, 1.0);
+        dx[i] *= inv, dy[i] *= inv, dz[i] *= inv;
     }
 }
 

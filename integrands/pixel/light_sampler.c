@@ -12,7 +12,6 @@
 
 static const double pi = 3.14159265358979323846;
 /* The largest double below 1: a remapped u stays in [0, 1). */
-static const double one_minus_epsilon = 0x1.fffffffffffffp-1;
 
 const char *const mc_light_sampler_names[MC_N_LIGHT_SAMPLERS + 1] = {"uniform", "power", "bvh",
                                                                      NULL};
@@ -439,7 +438,7 @@ static long bvh_walk(const mc_light_bvh *bvh, mc_vec3 p, mc_vec3 n, const uint64
             /* u remapped into the chosen child's share, for the next level. */
             double p0 = c[0] / total;
             side = !(u < p0);
-            u = fmin(side ? (u - p0) / (1.0 - p0) : u / p0, one_minus_epsilon);
+            u = mc_below_one(side ? (u - p0) / (1.0 - p0) : u / p0);
         }
         prob *= c[side] / total;
         i = side ? bvh->nodes[i].index : i + 1;
