@@ -19,7 +19,12 @@
  *   multiples of a quarter turn, with +0 for the zeros. The reference reduces
  *   u = k/4 + r exactly in long double and uses sin(2 pi u) = +-sin or
  *   +-cos(2 pi r). Where long double is no wider than double (valgrind
- *   emulates x87 in double) only the exact cases are checked. */
+ *   emulates x87 in double) only the exact cases are checked.
+ * - exp (core/exp.h) within 1 ulp of expl: over 2^20 + 1 points of [-746,
+ *   710] (every result from 0 through the subnormals to inf), 2^20 + 1 of the
+ *   gaussian filter's exponents [-4.5, 0], and 2^16 random x of magnitude
+ *   2^-60 to 512; exact at 0, -inf, +inf and NaN, +0 below -745.2 and +inf
+ *   above 709.8. */
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
@@ -27,6 +32,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "core/exp.h"
 #include "core/file.h"
 #include "core/rng.h"
 #include "core/spec.h"
@@ -436,6 +442,63 @@ static void test_trig(void)
     check_errors(&small, "2^16 random r of magnitude 2^-60 to 1/8, both entries");
 }
 
+/* The largest error of mc_exp seen, in ulps of expl. */
+typedef struct exp_errors {
+    double ulps, at;
+} exp_errors;
+
+static void record_exp(exp_errors *e, double x)
+{
+    long double ref = expl((long double)x);
+    double got = mc_exp(x);
+    /* beyond DBL_MAX the right answer is inf */
+    double u = isinf((double)ref) ? (got == (double)ref ? 0.0 : INFINITY) : ulps(got, ref);
+    if (!(u <= e->ulps))
+        e->ulps = u, e->at = x;
+}
+
+static void test_exp(void)
+{
+    const double exact[][2] = {{0.0, 1.0}, {-0.0, 1.0}, {-INFINITY, 0.0}, {INFINITY, INFINITY},
+                               {-746.0, 0.0}, {-1e300, 0.0}, {710.0, INFINITY},
+                               {1e300, INFINITY}, {709.79, INFINITY}};
+    for (int i = 0; i < 9; i++) {
+        double y = mc_exp(exact[i][0]);
+        check(y == exact[i][1] && !signbit(y), "exp(%g) = %a, exactly %a", exact[i][0], y,
+              exact[i][1]);
+    }
+    check(isnan(mc_exp(NAN)), "exp(NaN) is a NaN");
+    check(mc_exp(709.78) == exp(709.78) && isfinite(mc_exp(709.78)) &&
+              mc_exp(-745.1) == 0x1p-1074,
+          "exp(709.78) = %a finite, exp(-745.1) = %a the least subnormal", mc_exp(709.78),
+          mc_exp(-745.1));
+    volatile long double one = 1.0L;
+    if (one + 0x1p-60L == one) {
+        printf("note: long double is no wider than double here: no ulp reference for exp\n");
+        return;
+    }
+    exp_errors range = {0}, filter = {0}, small = {0};
+    long n = check_scaled(1L << 20, 1L << 14);
+    for (long i = 0; i <= n; i++) {
+        double s = (double)i / (double)n;
+        record_exp(&range, -746.0 + 1456.0 * s);
+        record_exp(&filter, -4.5 * s);
+    }
+    mc_rng rng;
+    mc_rng_seed(&rng, 20261225);
+    long m = check_scaled(1L << 16, 1L << 10);
+    for (long i = 0; i < m; i++) {
+        double x = ldexp(mc_rng_double(&rng), -(int)(mc_rng_next(&rng) % 70) + 9);
+        record_exp(&small, mc_rng_next(&rng) & 1 ? -x : x);
+    }
+    check(range.ulps <= 1.0, "exp on 2^20 + 1 points of [-746, 710]: within %.3f ulp (at %a)",
+          range.ulps, range.at);
+    check(filter.ulps <= 1.0, "exp on 2^20 + 1 points of [-4.5, 0]: within %.3f ulp (at %a)",
+          filter.ulps, filter.at);
+    check(small.ulps <= 1.0, "exp on 2^16 random x of magnitude 2^-60 to 512: within %.3f ulp "
+          "(at %a)", small.ulps, small.at);
+}
+
 int main(void)
 {
     test_reference_outputs();
@@ -445,5 +508,6 @@ int main(void)
     test_select_quantile();
     test_files();
     test_trig();
+    test_exp();
     return check_summary();
 }

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/exp.h"
 #include "integrands/pixel/brdf.h"
 #include "integrands/pixel/texture.h"
 #include "integrands/pixel/transform.h"
@@ -20,13 +21,14 @@ static double gaussian_exponent(double x, double sigma) { return -x * x / (2 * s
 static double gaussian_of_exp(double x, double e, double radius, double cut)
 {
     /* max(0, e - cut) by a comparison, not fmax, which is a libm call on
-     * x86-64: the same number, e - cut being never -0 (e >= +0, x - x = +0) */
+     * x86-64: the same number, e - cut being never -0 (e >= +0, x - x = +0);
+     * the choices by bit masks, so that film_offsets' loop vectorizes */
     double g = e - cut;
-    return fabs(x) < radius ? (g > 0 ? g : 0.0) : 0.0;
+    return mc_select((fabs(x) < radius) & (g > 0), g, 0.0);
 }
 static double gaussian_1d(double x, double sigma, double radius, double cut)
 {
-    return gaussian_of_exp(x, exp(gaussian_exponent(x, sigma)), radius, cut);
+    return gaussian_of_exp(x, mc_exp(gaussian_exponent(x, sigma)), radius, cut);
 }
 
 /* pbrt-v4's Mitchell1D at x in [-2, 2] (Mitchell and Netravali 1988). */
@@ -68,7 +70,7 @@ mc_status mc_pixel_filter_init(mc_pixel_scene *ps, mc_error *err)
         double r = f->radius[k];
         ps->filter_integral[k] = 2.0 * r;
         if (f->kind == MC_FILTER_GAUSSIAN)
-            ps->filter_cut[k] = exp(gaussian_exponent(r, f->sigma));
+            ps->filter_cut[k] = mc_exp(gaussian_exponent(r, f->sigma));
         if (f->kind == MC_FILTER_BOX || !(r > 0))
             continue;
         /* Simpson's rule over [-r, r] with an even count divisible by 4, so the
@@ -145,8 +147,10 @@ typedef struct camera_block {
 /* The film offsets along axis k from the column u of count rows, and their
  * weights f / (p int f): a box samples uniformly (weight 1), gaussian and
  * mitchell by their table, a bin by the alias table, then uniformly within it. */
-static void film_offsets(const mc_pixel_scene *ps, int k, const double *u, size_t count,
-                         double *offset, double *weight, double *pmf)
+__attribute__((always_inline)) static inline void film_offsets(const mc_pixel_scene *ps, int k,
+                                                               const double *u, size_t count,
+                                                               double *offset, double *weight,
+                                                               double *pmf)
 {
     const mc_filter *f = &ps->scene.filter;
     double r = f->radius[k];
@@ -171,7 +175,7 @@ static void film_offsets(const mc_pixel_scene *ps, int k, const double *u, size_
         for (size_t i = 0; i < count; i++)
             weight[i] = gaussian_exponent(offset[i], f->sigma);
         for (size_t i = 0; i < count; i++)
-            weight[i] = exp(weight[i]);
+            weight[i] = mc_exp(weight[i]);
         for (size_t i = 0; i < count; i++)
             weight[i] = gaussian_of_exp(offset[i], weight[i], r, ps->filter_cut[k]);
     } else
