@@ -129,7 +129,9 @@ void mc_pixel_filter_free(mc_pixel_scene *ps)
  * (tests/test_pixel_effects.c checks it). dof-spheres (gaussian filter, thin
  * lens) at spp 256 -m 2 -t 1, medians of 11 runs: 212 ns a sample before,
  * 195 with the stages and the branchless selects of the filter table and the
- * concentric map (mc_select), 175 with the AVX2 clone. */
+ * concentric map (mc_select), 175 with the AVX2 clone; then (medians of 9,
+ * 157 ns at the start) 146 with the alias table inline, the last normalize
+ * vectorized and the gaussian's exp by core/exp.h, vectorized too. */
 enum { CAMERA_BLOCK = MC_MAX_OUTER_BATCH };
 
 typedef struct camera_block {
