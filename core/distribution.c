@@ -14,7 +14,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 /* The sum of n weights, or -1 if one is negative or not finite or the sum
  * overflows. */
 static double checked_sum(const double *w, size_t n)

@@ -58,6 +58,9 @@ static inline double mc_clamp(double x, double lo, double hi) { return x < lo ? 
  * without the libm call (GCC does not inline fmin on x86-64 for its NaN rule;
  * a NaN x gives MC_ONE_MINUS_EPSILON here too, as fmin does). */
 #define MC_ONE_MINUS_EPSILON 0x1.fffffffffffffp-1
-static inline double mc_below_one(double x) { return x < MC_ONE_MINUS_EPSILON ? x : MC_ONE_MINUS_EPSILON; }
+static inline double mc_below_one(double x)
+{
+    return x < MC_ONE_MINUS_EPSILON ? x : MC_ONE_MINUS_EPSILON;
+}
 
 #endif

@@ -11,7 +11,6 @@
 #include <string.h>
 
 static const double pi = 3.14159265358979323846;
-/* The largest double below 1: a remapped u stays in [0, 1). */
 
 const char *const mc_light_sampler_names[MC_N_LIGHT_SAMPLERS + 1] = {"uniform", "power", "bvh",
                                                                      NULL};
