@@ -15,15 +15,31 @@ void mc_run_inner_rows(const mc_integrand *ig, mc_run *run, const mc_outer_resul
 {
     mc_scratch *s = run->scratch;
     size_t dim_x = (size_t)ig->dim_x, nv = (size_t)ig->n_values, n = 0;
+    const double *us[MC_MAX_OUTER_BATCH];
+    int techs[MC_MAX_OUTER_BATCH];
     for (size_t j = 0; j < m; j++) {
         if (results[j].inner_zero)
             continue;
-        const void *ctx = ig->d_outer > 0 ? mc_run_ctx(run, j) : s->ctx;
-        ig->techniques[technique[j]].sample(ig, ctx, u[j], 1, s->x + n * dim_x, &rows->pdf[n],
-                                            &run->counters);
-        rows->ctx[n++] = ctx;
+        rows->ctx[n] = ig->d_outer > 0 ? mc_run_ctx(run, j) : s->ctx;
+        us[n] = u[j];
+        techs[n++] = technique[j];
     }
     rows->count = n;
+    /* Each run of consecutive rows of one technique in one sample_rows call
+     * where it has one, else row by row; in row order either way. (Gathering
+     * a technique's rows from the whole block, through a copy, was no
+     * faster.) */
+    for (size_t a = 0, b; a < n; a = b) {
+        const mc_technique *t = &ig->techniques[techs[a]];
+        for (b = a + 1; t->sample_rows && b < n && techs[b] == techs[a]; b++)
+            ;
+        if (t->sample_rows)
+            t->sample_rows(ig, rows->ctx + a, us + a, b - a, s->x + a * dim_x, rows->pdf + a,
+                           &run->counters);
+        else
+            t->sample(ig, rows->ctx[a], us[a], 1, s->x + a * dim_x, rows->pdf + a,
+                      &run->counters);
+    }
     if (ig->eval_rows) {
         ig->eval_rows(ig, rows->ctx, s->x, n, rows->f, &run->counters);
         return;

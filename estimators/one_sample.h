@@ -16,7 +16,9 @@ const double *mc_one_sample_batch(const mc_integrand *ig, int t, const double *u
 /* The inner samples of the m rows of a block whose outer stages have run,
  * results[m] (row j in context mc_run_ctx(run, j), or with an outer stage
  * that takes no numbers, m = 1, in run->scratch->ctx): row j's sample of
- * technique technique[j] at its inner numbers u[j], row by row, then f of all
+ * technique technique[j] at its inner numbers u[j], each run of consecutive
+ * rows of one technique in one sample_rows call when it has one (a pixel's
+ * BRDF directions, then their rays), else row by row, then f of all
  * of them in one eval_rows call when the integrand has one (a pixel's shadow
  * rays together), else row by row; rows whose inner_zero is set are left
  * out. The rows made, in row order, are rows->count; the n-th has its point

@@ -77,6 +77,14 @@ typedef struct mc_technique {
     /* x[count * dim_x] and pdf[count] from u[count * dim_u]; pdfs are per point. */
     void (*sample)(const mc_integrand *ig, const void *ctx, const double *u, size_t count,
                    double *x, double *pdf, mc_counters *counters);
+    /* Optional, with an outer stage: sample() of count (<= MC_MAX_OUTER_BATCH)
+     * rows, each in a context of its own, row i's numbers at u[i] in context
+     * ctxs[i], its point at x[i * dim_x ..] and its density at pdf[i]; each
+     * row's point, density and counts exactly what sample(ig, ctxs[i], u[i],
+     * 1, ...) gives it (a pixel makes the rows' directions, then traces their
+     * rays). NULL: estimators call sample row by row. */
+    void (*sample_rows)(const mc_integrand *ig, const void *const *ctxs, const double *const *u,
+                        size_t count, double *x, double *pdf, mc_counters *counters);
     /* pdf[count] of this technique at the points x[count * dim_x]. */
     void (*pdf)(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
                 double *pdf, mc_counters *counters);

@@ -39,9 +39,10 @@
  * 6. A block's inner stage is its rows': under mis, importance and uniform on
  *    pixels of five scenes (a lens, motion blur, an environment, a pixel
  *    without antialiasing), the integrand with eval_rows (the block's shadow
- *    rays together) gives replicates 3..11 at n = 1 to 100, grouped and one
- *    by one, exactly the estimates, counters and kept tail of the same
- *    integrand without it (eval row by row).
+ *    rays together) and the brdf technique's sample_rows (the block's
+ *    directions, then their rays) gives replicates 3..11 at n = 1 to 100,
+ *    grouped and one by one, exactly the estimates, counters and kept tail of
+ *    the same integrand without them (sample and eval row by row).
  * Deliberately wrong: another seed gives a different mean (so the equality
  * of 1 is not vacuous). */
 #include <math.h>
@@ -417,10 +418,10 @@ static void replicates_of(const mc_estimator *est, const mc_plan *plan, const mc
 }
 
 /* The inner stage of a block of rows (mc_run_inner_rows through the pixel's
- * eval_rows, their shadow rays together) against the same rows one by one
- * (the same integrand without eval_rows: eval row by row): the same
- * estimates, counters and tail, bit for bit, grouped and alone. Returns the
- * shadow rays traced. */
+ * eval_rows, their shadow rays together, and its techniques' sample_rows)
+ * against the same rows one by one (the same integrand without them: sample
+ * and eval row by row): the same estimates, counters and tail, bit for bit,
+ * grouped and alone. Returns the shadow rays traced. */
 static uint64_t test_rows_block(const char *cell_spec, const char *est_spec)
 {
     mc_integrand *ig;
@@ -429,9 +430,15 @@ static uint64_t test_rows_block(const char *cell_spec, const char *est_spec)
     uint64_t shadow_rays = 0;
     if (!bind_cell(cell_spec, est_spec, &ig, &est, &plan))
         return 0;
-    check(ig->eval_rows != NULL, "%s has eval_rows", cell_spec);
+    int with_rows = 0;
     mc_integrand row_by_row = *ig; /* shares ig's data; not freed */
     row_by_row.eval_rows = NULL;
+    for (int t = 0; t < ig->n_techniques; t++) {
+        with_rows += ig->techniques[t].sample_rows != NULL;
+        row_by_row.techniques[t].sample_rows = NULL;
+    }
+    check(ig->eval_rows != NULL && with_rows == 1, "%s has eval_rows and %d technique with "
+          "sample_rows (brdf)", cell_spec, with_rows);
     static const size_t ns[] = {1, 4, 16, 33, 100};
     size_t nv = (size_t)ig->n_values;
     for (size_t i = 0; i < sizeof ns / sizeof *ns; i++)
@@ -446,10 +453,12 @@ static uint64_t test_rows_block(const char *cell_spec, const char *est_spec)
                         !memcmp(&block_counters, &rows_counters, sizeof block_counters) &&
                         same_tail(&block_tail, &rows_tail);
             check(same,
-                  "%s under %s at n = %zu%s: the block's eval_rows gives the estimates, "
-                  "counters and tail of eval row by row (%llu shadow rays)",
+                  "%s under %s at n = %zu%s: the block's eval_rows and sample_rows give the "
+                  "estimates, counters and tail of sample and eval row by row (%llu shadow, "
+                  "%llu brdf rays)",
                   cell_spec, est_spec, ns[i], grouped ? ", grouped" : "",
-                  (unsigned long long)block_counters.rays_shadow);
+                  (unsigned long long)block_counters.rays_shadow,
+                  (unsigned long long)block_counters.rays_brdf);
             shadow_rays += block_counters.rays_shadow;
             mc_tail_free(&block_tail);
             mc_tail_free(&rows_tail);

@@ -474,25 +474,63 @@ static void cosine_pdf(const mc_integrand *ig, const void *ctx, const double *x,
     }
 }
 
-static void brdf_sample(const mc_integrand *ig, const void *ctx, const double *u, size_t count,
-                        double *x, double *pdf, mc_counters *counters)
+/* BRDF samples of count (<= EVAL_BLOCK) points, point i in context cs[i]
+ * (NULL: no surface) from the numbers u[i]: every direction first, then
+ * their rays, so that the rows' sampling (a chain of divisions, the
+ * concentric map's sine and cosine, a square root) overlaps, where each row's
+ * waited behind the ray of the row before. killeroo-simple at spp 16 -m 4 under
+ * mis, render CPU in one thread: 171 to 164 ns a sample. */
+static void brdf_block(const pixel_data *d, const mc_pixel_ctx *const *cs, const double *const *u,
+                       size_t count, double *x, double *pdf, mc_counters *counters)
 {
-    const pixel_data *d = data_of(ig);
-    const mc_pixel_ctx *c = context(ig, ctx);
+    mc_vec3 wi[EVAL_BLOCK];
     for (size_t i = 0; i < count; i++) {
-        double *xi = x + i * MC_PIXEL_DIM_X;
+        const mc_pixel_ctx *c = cs[i];
         if (!c) {
-            mark_none(xi, mc_vec3_make(0, 0, 1));
             pdf[i] = 0.0;
             continue;
         }
         double p;
-        mc_vec3 wi =
-            mc_brdf_sample_in_frame(&c->mat, d->w, c->st, c->sb, c->ns, c->wo,
-                                    (mc_vec2){u[2 * i], u[2 * i + 1]}, &p);
-        pdf[i] = mc_vec3_dot(wi, c->ns) > 0 ? p : 0.0;
-        trace_direction(d, c, wi, xi, counters);
+        wi[i] = mc_brdf_sample_in_frame(&c->mat, d->w, c->st, c->sb, c->ns, c->wo,
+                                        (mc_vec2){u[i][0], u[i][1]}, &p);
+        pdf[i] = mc_vec3_dot(wi[i], c->ns) > 0 ? p : 0.0;
     }
+    for (size_t i = 0; i < count; i++) {
+        double *xi = x + i * MC_PIXEL_DIM_X;
+        if (cs[i])
+            trace_direction(d, cs[i], wi[i], xi, counters);
+        else
+            mark_none(xi, mc_vec3_make(0, 0, 1));
+    }
+}
+
+/* The points of one context, a block at a time. */
+static void brdf_sample(const mc_integrand *ig, const void *ctx, const double *u, size_t count,
+                        double *x, double *pdf, mc_counters *counters)
+{
+    const pixel_data *d = data_of(ig);
+    const mc_pixel_ctx *cs[EVAL_BLOCK];
+    const double *us[EVAL_BLOCK];
+    const mc_pixel_ctx *c = context(ig, ctx);
+    for (size_t i = 0; i < EVAL_BLOCK && i < count; i++)
+        cs[i] = c;
+    for (size_t start = 0; start < count; start += EVAL_BLOCK) {
+        size_t m = count - start < EVAL_BLOCK ? count - start : EVAL_BLOCK;
+        for (size_t i = 0; i < m; i++)
+            us[i] = u + 2 * (start + i);
+        brdf_block(d, cs, us, m, x + start * MC_PIXEL_DIM_X, pdf + start, counters);
+    }
+}
+
+/* One point a row, each in its row's context, in one block. */
+static void brdf_sample_rows(const mc_integrand *ig, const void *const *ctxs,
+                             const double *const *u, size_t count, double *x, double *pdf,
+                             mc_counters *counters)
+{
+    const mc_pixel_ctx *cs[EVAL_BLOCK];
+    for (size_t i = 0; i < count; i++)
+        cs[i] = context(ig, ctxs[i]);
+    brdf_block(data_of(ig), cs, u, count, x, pdf, counters);
 }
 
 static void brdf_pdf(const mc_integrand *ig, const void *ctx, const double *x, size_t count,
@@ -858,7 +896,8 @@ static mc_status pixel_create(const mc_spec *spec, mc_integrand *ig, mc_error *e
         unsigned emitters = ps->lights.n > 0 ? SUPPORT_EMITTERS : 0u;
         ig->techniques[n++] = technique("uniform", 2, uniform_sample, uniform_pdf);
         ig->techniques[n++] = technique("cosine", 2, cosine_sample, cosine_pdf);
-        ig->techniques[n++] = technique("brdf", 2, brdf_sample, brdf_pdf);
+        ig->techniques[n] = technique("brdf", 2, brdf_sample, brdf_pdf);
+        ig->techniques[n++].sample_rows = brdf_sample_rows;
         /* MIS default: light, brdf, then environment (mc_pixel_layout). */
         ig->n_mis_default = 0;
         if (ps->lights.n > 0) {
