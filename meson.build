@@ -17,8 +17,9 @@ add_project_arguments(warnings, '-D_POSIX_C_SOURCE=200809L', '-D_DEFAULT_SOURCE'
 add_project_arguments(cc.get_supported_arguments(['-fvect-cost-model=cheap']), language: 'c')
 # sqrt sets errno for a negative argument unless told not to: the check it
 # then needs keeps every loop with a normalize scalar. No code reads errno
-# after a math function (strtod's ERANGE is not one), and IEEE sqrt rounds
-# the same in vector and scalar form, so no result changes.
+# after a math function (strtod's ERANGE is not one), IEEE sqrt rounds the
+# same in vector and scalar form, and the other call it inlines, lrint
+# (reports/preview.c), rounds as glibc's does, so no result changes.
 add_project_arguments(cc.get_supported_arguments(['-fno-math-errno']), language: 'c')
 # The version report.md and `mcvar check` print (reports/report_md.c).
 add_project_arguments('-DMC_VERSION="' + meson.project_version() + '"', language: 'c')

@@ -10,7 +10,6 @@
 #include "core/warp.h"
 
 #include <math.h>
-#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 

@@ -10,7 +10,8 @@
  *   reduction  x = k ln2 + r, k the integer nearest x / ln2, |r| <= ln2 / 2,
  *              as hi - lo with hi = x - k ln2_hi and lo = k ln2_lo, ln2_hi
  *              having 32 significant bits so that k ln2_hi is exact for the
- *              |k| <= 1077 that occur (and hi exact by Sterbenz's lemma);
+ *              k in [-1076, 1024] that occur (and hi exact by Sterbenz's
+ *              lemma);
  *   kernel     R(r^2) = r (e^r + 1) / (e^r - 1) = 2 + r^2/6 - r^4/360 + ...,
  *              by fdlibm's Remez polynomial of degree 5 in r^2 (error below
  *              2^-59), c = r - r^2 (P1 + ... + P5 r^8) = r - (R(r^2) - 2), and
@@ -18,10 +19,12 @@
  *   scaling    by 2^k as two exact powers of 2, 2^k1 2^k2 with k1 = k/2, so
  *              that a result in the subnormal range rounds once and a result
  *              near the overflow threshold needs no 2^1024.
- * For k = 0 the formula is fdlibm's own for |x| < ln2 / 2. fdlibm's bound is
- * below 1 ulp; tests/test_core.c measures it against expl: at most 0.87 ulp
- * over [-746, 710], subnormal results included. bench_trig: 1.5 ns a call in
- * the camera's blocks of 64 (AVX2), against 3.2 ns for glibc's exp.
+ * For k = 0 the formula is fdlibm's own for |x| < ln2 / 2. The error is
+ * below 1 ulp (fdlibm's bound), which tests/test_core.c checks against expl:
+ * at most 0.87 ulp on its grid of [-746, 710], subnormal results included;
+ * 0.92 ulp was seen at x = 441.88 on a denser check against 300-bit mpmath.
+ * bench_trig: 1.5 ns a call in the camera's blocks of 64 (AVX2), against
+ * 3.2 ns for glibc's exp.
  *
  * Plain double arithmetic with no fused multiply-add (as trig.h: ISO C mode,
  * FLT_EVAL_METHOD 0, no -ffp-contract=fast), and integer work only on the
@@ -67,7 +70,7 @@ __attribute__((always_inline)) static inline double mc_exp(double x)
     double r = hi - lo, t = r * r;
     double c = r - t * (p1 + t * (p2 + t * (p3 + t * (p4 + t * p5))));
     double y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi);
-    /* k = k1 + k2, each in [-539, 513] */
+    /* k = k1 + k2, each in [-538, 512] */
     double k1 = (kd * 0.5 + round_shift) - round_shift;
     return y * mc_exp_pow2(k1 + round_shift) * mc_exp_pow2((kd - k1) + round_shift);
 }
