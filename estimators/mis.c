@@ -422,12 +422,8 @@ static void mis_draw(const mis_plan *pl, const mc_plan *plan, const mc_integrand
     mc_counters *c = &run->counters;
     for (int i = 0; i < pl->count; i++) {
         const mc_technique *tech = &ig->techniques[pl->technique[i]];
-        mc_sampler *sampler = NULL;
-        if (plan->sampler && n_i[i] > 0) {
-            mc_sampler_layout layout;
-            mc_one_sample_layout(ig, pl->technique[i], &layout);
-            sampler = mc_run_sampler(run, plan, i, &layout, n_i[i]);
-        }
+        mc_sampler *sampler =
+            n_i[i] > 0 ? mc_one_sample_sampler(plan, ig, pl->technique[i], i, n_i[i], run) : NULL;
         size_t dims = (size_t)(ig->d_outer + tech->dim_u);
         for (size_t start = 0; start < n_i[i]; start += MC_MAX_OUTER_BATCH) {
             size_t m = n_i[i] - start < MC_MAX_OUTER_BATCH ? n_i[i] - start : MC_MAX_OUTER_BATCH;
@@ -485,12 +481,8 @@ static void mis_estimate(const mc_plan *plan, const mc_integrand *ig, size_t n, 
     for (int i = 0; i < pl->count; i++) {
         const mc_technique *tech = &ig->techniques[pl->technique[i]];
         double *sum = sums.sum[i];
-        mc_sampler *sampler = NULL;
-        if (plan->sampler && n_i[i] > 0) {
-            mc_sampler_layout layout;
-            mc_one_sample_layout(ig, pl->technique[i], &layout);
-            sampler = mc_run_sampler(run, plan, i, &layout, n_i[i]);
-        }
+        mc_sampler *sampler =
+            n_i[i] > 0 ? mc_one_sample_sampler(plan, ig, pl->technique[i], i, n_i[i], run) : NULL;
         if (!ig->outer) {
             for (size_t start = 0; start < n_i[i]; start += MC_BATCH) {
                 size_t count = n_i[i] - start < MC_BATCH ? n_i[i] - start : MC_BATCH;

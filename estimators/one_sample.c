@@ -219,23 +219,11 @@ bool mc_unit_cube_only(const mc_integrand *ig, char *why, size_t why_size)
     return false;
 }
 
-/* The sampler of technique t's n rows, freshly randomized from run->rng (slot
- * 0); NULL under independent. */
-static mc_sampler *mean_sampler(const mc_plan *plan, const mc_integrand *ig, int t, size_t n,
-                                mc_run *run)
-{
-    if (!plan->sampler)
-        return NULL;
-    mc_sampler_layout layout;
-    mc_one_sample_layout(ig, t, &layout);
-    return mc_run_sampler(run, plan, 0, &layout, n);
-}
-
 void mc_estimate_mean(const mc_plan *plan, const mc_integrand *ig, int t, size_t n, mc_run *run,
                       double *out)
 {
     size_t dims = (size_t)mc_one_sample_dims(ig, t);
-    mc_sampler *sampler = mean_sampler(plan, ig, t, n, run);
+    mc_sampler *sampler = mc_one_sample_sampler(plan, ig, t, 0, n, run);
     double sums[MC_MAX_VALUES] = {0};
     for (size_t start = 0; start < n; start += MC_BATCH) {
         size_t count = n - start < MC_BATCH ? n - start : MC_BATCH;
@@ -263,7 +251,7 @@ static void mean_group_draw(void *state, mc_run *run, size_t k)
 {
     mean_group *gr = state;
     size_t dims = (size_t)mc_one_sample_dims(gr->ig, gr->technique);
-    mc_sampler *sampler = mean_sampler(gr->plan, gr->ig, gr->technique, gr->n, run);
+    mc_sampler *sampler = mc_one_sample_sampler(gr->plan, gr->ig, gr->technique, 0, gr->n, run);
     mc_run_fill(run, sampler, 0, gr->n, dims, run->scratch->u + k * gr->n * dims);
     for (size_t i = 0; i < gr->n; i++)
         gr->item[k * gr->n + i] = run->item;

@@ -83,6 +83,17 @@ static inline void mc_one_sample_layout(const mc_integrand *ig, int t, mc_sample
 {
     mc_plan_layout(ig, ig->d_outer, ig->techniques[t].dim_u, layout);
 }
+/* The sampler of technique t's n rows in slot `slot` (mc_run_sampler: freshly
+ * randomized from run->rng); NULL under independent. */
+static inline mc_sampler *mc_one_sample_sampler(const mc_plan *plan, const mc_integrand *ig, int t,
+                                                int slot, size_t n, mc_run *run)
+{
+    if (!plan->sampler)
+        return NULL;
+    mc_sampler_layout layout;
+    mc_one_sample_layout(ig, t, &layout);
+    return mc_run_sampler(run, plan, slot, &layout, n);
+}
 
 /* For the estimators that take a sampler: MC_OK when plan's sampler fits
  * technique t's rows, else MC_EUSAGE and the reason in why. */

@@ -168,12 +168,7 @@ static void roulette_estimate(const mc_plan *plan, const mc_integrand *ig, size_
         threshold = pl->tau * pilot / PILOT_SAMPLES;
     }
 
-    mc_sampler *sampler = NULL;
-    if (plan->sampler) {
-        mc_sampler_layout layout;
-        mc_one_sample_layout(ig, pl->technique, &layout);
-        sampler = mc_run_sampler(run, plan, 0, &layout, n);
-    }
+    mc_sampler *sampler = mc_one_sample_sampler(plan, ig, pl->technique, 0, n, run);
     /* Values go through mc_sum_values in batches of MC_BATCH, the order of the
      * plain estimator (one_sample.c). */
     double sums[MC_MAX_VALUES] = {0};
